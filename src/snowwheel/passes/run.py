@@ -9,7 +9,6 @@ import numpy as np
 from .._validate import check_range
 from ..errors import EquilibriumDiagnostics, EquilibriumError, InputError
 from ..forces import layout as Lay
-from ..forces.resultants import evaluate
 from ..materials.catalogue import resolve_snow
 from ..materials.snow import SnowType
 from ..solver import equilibrium as Eq
@@ -218,7 +217,8 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
     result = np.zeros(5)
     diag = np.zeros(8)
     z_guess = 0.0 if sinkage_guess is None else float(sinkage_guess)
-    Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, result, diag)
+    out = np.zeros(Lay.N_OUT)
+    Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, result, diag, out)
     z, slip, status, n_eval = result[0], result[1], int(result[2]), int(result[3])
     if status in _ERROR_KINDS:
         kind = _ERROR_KINDS[status]
@@ -236,9 +236,7 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
             d = EquilibriumDiagnostics(kind=kind, bracket=(diag[4], diag[6]), residuals=(diag[5], diag[7]),
                                        iterations=n_eval, extra={"sinkage_m": z, "slip": slip})
         raise EquilibriumError(kind, f"pass {state.pass_number}: {msg}", d)
-    out = np.zeros(Lay.N_OUT)
-    theta_e = Eq.entry_from_sinkage(z, prm)
-    evaluate(theta_e, slip, prm, table, R.x, R.w, R.q, out)
+    theta_e = Eq.entry_from_sinkage(z, prm)  # ``out`` holds the forces at (theta_e, slip)
     if not (np.all(np.isfinite(out)) and math.isfinite(z) and math.isfinite(slip)):
         # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
         raise EquilibriumError("not_converged", f"pass {state.pass_number}: non-finite forces at sinkage {z:.5g} m, "

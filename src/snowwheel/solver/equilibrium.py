@@ -1,8 +1,11 @@
-"""Equilibrium of the towed wheel: T(i) = 0 nested inside F_z(theta_e) = W (2.2.7, 2.3).
+"""Equilibrium of the towed wheel: F_z(z, i) = W and T(z, i) = 0 (2.2.7, 2.3).
 
-Both conditions are bracketed by stepping (slip from 0 towards skid, sinkage from shallow to
-deep) and then solved with Brent's method, all inside compiled code. Status codes come back to
-the Python layer (passes/), which raises the typed errors.
+Fast path: Newton's method on (z, i) with a forward-difference Jacobian and Broyden updates,
+started from a neighbouring solution or from the load balance at the guessed slip; it accepts
+only a point where both residuals are below rtol/10. Robust path (whatever Newton does not
+settle, the ground and too-deep regimes): T(i) = 0 nested inside F_z(z) = W, both bracketed by
+stepping and solved with Brent's method. Everything runs inside compiled code; status codes
+come back to the Python layer (passes/), which raises the typed errors.
 """
 from __future__ import annotations
 
@@ -12,7 +15,7 @@ import numpy as np
 
 from .._jit import kernel
 from ..forces.layout import N_OUT, O_FZ, O_T, P_LOAD, P_R, P_RD, P_DEPTH
-from ..forces.resultants import evaluate
+from ..forces.resultants import evaluate, falsi_point, falsi_start, falsi_update
 
 TWO_PI = 2.0 * math.pi
 
@@ -35,6 +38,11 @@ GUESS_STEP = 0.01        # first step (share of the guess) of the bracket around
 GUESS_TRIES = 4
 QUICK_MARGIN = 0.5      # an unbalanced F_z - W beyond this share of W settles the sign of a bracket end
 MAX_BRENT = 100
+START_ITERATIONS = 8    # regula falsi steps of the Newton start in sinkage
+START_MARGIN = 0.02     # ... to this share of W
+NEWTON_ITERATIONS = 16
+NEWTON_HALVINGS = 4
+FD_STEP = 1e-6          # forward-difference step: relative in z, absolute in slip
 
 
 @kernel
@@ -224,18 +232,182 @@ def quick_residual(z, ctx):
 
 
 @kernel
-def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result, diag):
-    """Solve one pass. result = (z, slip, status, evaluations, ground_force); diag = bracket diagnostics.
+def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result, diag, out):
+    """Solve one pass. result = (z, slip, status, evaluations, ground_force); diag = bracket diagnostics;
+    ``out`` is left at the returned point.
 
-    z_guess > 0 (a neighbouring case's sinkage) first tries a tight bracket around it.
+    Fast path: a 2-D Newton-Broyden iteration on (z, i) from the guess (a neighbouring case's solution) or,
+    without one, from the load balance at the guessed slip; it only returns a point where both residuals
+    are below rtol/10. Whatever it cannot settle goes to the robust nested brackets (robust_solve).
     """
-    out = np.zeros(N_OUT)
     counter = np.zeros(1, dtype=np.int64)
     state = np.empty(3)
     state[0] = slip_guess
     state[1] = rtol
     state[2] = 0.0
     ctx = (prm, table, gx, gw, gq, out, counter, state, diag)
+    zmax = max_sinkage(prm)
+    load = prm[P_LOAD]
+    z0 = z_guess
+    if not 0.0 < z0 < zmax:
+        z0 = start_sinkage(zmax, ctx)
+    if z0 > 0.0 and newton_solve(z0, slip_guess, zmax, ctx, rtol, result):
+        result[3] = counter[0]
+        return
+    state[0] = slip_guess
+    state[1] = rtol
+    state[2] = 0.0
+    robust_solve(ctx, rtol, slip_guess, z_guess, result)
+
+
+@kernel
+def start_sinkage(zmax, ctx):
+    """A start for Newton without a guess: F_z(z) = W at the guessed slip, to 2 % of W (about 5 evaluations);
+    0 where the deepest sinkage does not carry the load at that slip (ground or too deep: robust_solve decides).
+    """
+    load = ctx[0][P_LOAD]
+    f_hi = quick_residual(zmax, ctx)
+    if not f_hi > 0.0:
+        return 0.0
+    z_hi = zmax
+    z_lo = SHALLOW_FRACTION * zmax
+    f_lo = quick_residual(z_lo, ctx)
+    for _ in range(SINKAGE_STEPS):
+        if f_lo < 0.0:
+            break
+        z_hi = z_lo
+        f_hi = f_lo
+        z_lo *= 0.1
+        f_lo = quick_residual(z_lo, ctx)
+    if not f_lo < 0.0:
+        return 0.0
+    st = falsi_start(z_lo, z_hi, f_lo, f_hi)
+    z = z_hi
+    for _ in range(START_ITERATIONS):
+        z = falsi_point(st)
+        f = quick_residual(z, ctx)
+        if not math.isfinite(f):
+            return 0.0
+        if abs(f) < START_MARGIN * load:
+            break
+        falsi_update(st, z, f)
+    return z
+
+
+@kernel
+def scaled_residuals(z, slip, ctx, f):
+    """(F_z - W) / W and T / (W r) at sinkage z and slip i into f; False if not finite (one evaluation)."""
+    prm, table, gx, gw, gq, out, counter, _, _ = ctx
+    counter[0] += 1
+    load = prm[P_LOAD]
+    evaluate(entry_from_sinkage(z, prm), slip, prm, table, gx, gw, gq, out)
+    f[0] = (out[O_FZ] - load) / load
+    f[1] = out[O_T] / (load * prm[P_R])
+    return math.isfinite(f[0]) and math.isfinite(f[1])
+
+
+@kernel
+def fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
+    """Forward-difference Jacobian of the scaled residuals at (z, i) (two evaluations); False if not finite."""
+    hz = FD_STEP * max(z, 1e-4)
+    if z + hz > zmax:
+        hz = -hz
+    if not scaled_residuals(z + hz, sl, ctx, fd):
+        return False
+    jac[0, 0] = (fd[0] - f[0]) / hz
+    jac[1, 0] = (fd[1] - f[1]) / hz
+    hs = FD_STEP if sl < 0.0 else -FD_STEP
+    if not scaled_residuals(z, sl + hs, ctx, fd):
+        return False
+    jac[0, 1] = (fd[0] - f[0]) / hs
+    jac[1, 1] = (fd[1] - f[1]) / hs
+    return True
+
+
+@kernel
+def newton_solve(z0, slip0, zmax, ctx, rtol, result):
+    """F_z = W, T = 0 by Newton's method on (z, i): forward-difference Jacobian, Broyden updates, step halving.
+
+    True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
+    not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
+    """
+    ftol = 0.1 * rtol if rtol >= 1e-10 else rtol
+    f = np.empty(2)
+    fn = np.empty(2)
+    fd = np.empty(2)
+    jac = np.empty((2, 2))
+    z = z0
+    sl = slip0
+    if not scaled_residuals(z, sl, ctx, f):
+        return False
+    if not fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
+        return False
+    fresh = True
+    for _ in range(NEWTON_ITERATIONS):
+        # the last evaluation into ``out`` was at (z, sl) whenever this test can pass
+        if abs(f[0]) <= ftol and abs(f[1]) <= ftol:
+            result[0] = z
+            result[1] = sl
+            result[2] = OK
+            result[4] = 0.0
+            return True
+        det = jac[0, 0] * jac[1, 1] - jac[0, 1] * jac[1, 0]
+        if det == 0.0 or not math.isfinite(det):
+            return False
+        dz = -(jac[1, 1] * f[0] - jac[0, 1] * f[1]) / det
+        ds = -(jac[0, 0] * f[1] - jac[1, 0] * f[0]) / det
+        lam = 1.0
+        if z + dz > zmax:
+            lam = (zmax - z) / dz
+        if z + lam * dz <= 0.0:
+            lam = 0.5 * z / abs(dz)
+        if abs(sl + lam * ds) >= SLIP_LIMIT:
+            lam = min(lam, 0.5 * (SLIP_LIMIT - abs(sl)) / abs(ds))
+        norm = max(abs(f[0]), abs(f[1]))
+        accepted = False
+        zn = z
+        sn = sl
+        for _ in range(NEWTON_HALVINGS):
+            zn = z + lam * dz
+            sn = sl + lam * ds
+            if 0.0 < zn <= zmax and scaled_residuals(zn, sn, ctx, fn) and max(abs(fn[0]), abs(fn[1])) < norm:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            if fresh:
+                return False
+            # a stale Broyden Jacobian: refresh it at the current point and try again
+            if not fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
+                return False
+            fresh = True
+            continue
+        # Broyden's (good) update with the step taken
+        sz = zn - z
+        ss = sn - sl
+        yz = fn[0] - f[0] - (jac[0, 0] * sz + jac[0, 1] * ss)
+        ys = fn[1] - f[1] - (jac[1, 0] * sz + jac[1, 1] * ss)
+        den = sz * sz + ss * ss
+        if den > 0.0:
+            jac[0, 0] += yz * sz / den
+            jac[0, 1] += yz * ss / den
+            jac[1, 0] += ys * sz / den
+            jac[1, 1] += ys * ss / den
+        fresh = False
+        z = zn
+        sl = sn
+        f[0] = fn[0]
+        f[1] = fn[1]
+    return False
+
+
+@kernel
+def robust_solve(ctx, rtol, slip_guess, z_guess, result):
+    """The nested brackets: T(i) = 0 by Brent inside F_z(z) = W by Brent, with the ground and too-deep checks.
+
+    z_guess > 0 (a neighbouring case's sinkage) first tries a tight bracket around it.
+    """
+    prm, table, gx, gw, gq, out, counter, state, diag = ctx
     load = prm[P_LOAD]
     zmax = max_sinkage(prm)
     ground_possible = prm[P_DEPTH] <= prm[P_RD]
