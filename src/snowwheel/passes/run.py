@@ -17,6 +17,8 @@ from ..solver.pack import pack_parameters, rule
 from ..tyre.tyre import Tyre, resolve_tyre
 
 MAX_PASSES = 100
+FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
+PREDICT_SLIP_TREND = 0.6  # share of the last slip change expected again on the next pass
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -268,6 +270,19 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
         carried_in=state.carried_compression, components=comps)
 
 
+def _predict(before: PassResult, last: PassResult, depth: float) -> tuple[float, float]:
+    """Start of the next pass's solve from the last two: the same sinkage-to-depth ratio, the slip's trend.
+
+    After the first (virgin-snow) pass z/depth hardly changes from pass to pass (M1 0.15 m: 0.53, 0.52,
+    0.54, ...) while the slip drifts towards zero by shrinking steps; only the speed of the solve depends on
+    it, not the equilibrium found (Newton accepts only a point within the tolerance, else the brackets).
+    """
+    z = depth * last.sinkage / last.depth
+    if before.pass_number == 1:  # the virgin-snow pass says nothing about the trend
+        return z, last.slip
+    return z, last.slip + PREDICT_SLIP_TREND * (last.slip - before.slip)
+
+
 def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, depth: float,
                  speed: float | None = None, passes: int = 6, options: SolverOptions | None = None,
                  guess: PassesResult | None = None) -> PassesResult:
@@ -286,12 +301,14 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     options = options or SolverOptions()
     state = SnowState(depth=depth)
     out: list[PassResult] = []
-    slip = 0.0
+    slip = FIRST_SLIP_GUESS
     for k in range(int(passes)):
         z_guess = None
         if guess is not None and k < len(guess.passes) and guess.passes[k].regime == "snow":
             z_guess = guess.passes[k].sinkage
             slip = guess.passes[k].slip
+        elif k >= 2 and out[-1].regime == "snow" and out[-2].regime == "snow":
+            z_guess, slip = _predict(out[-2], out[-1], state.depth)
         try:
             res = solve_pass(snow=snow, tyre=tyre, load=load, speed=speed, state=state, options=options,
                              slip_guess=slip, sinkage_guess=z_guess)

@@ -40,8 +40,11 @@ QUICK_MARGIN = 0.5      # an unbalanced F_z - W beyond this share of W settles t
 MAX_BRENT = 100
 START_ITERATIONS = 8    # regula falsi steps of the Newton start in sinkage
 START_MARGIN = 0.02     # ... to this share of W
+DEEP_START = 0.97       # Newton start (share of the deepest sinkage) where that only just fails the load ...
+DEEP_MARGIN = 0.2       # ... by less than this share of W
 NEWTON_ITERATIONS = 16
 NEWTON_HALVINGS = 4
+GROUND_ITERATIONS = 10
 FD_STEP = 1e-6          # forward-difference step: relative in z, absolute in slip
 
 
@@ -247,10 +250,11 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     state[2] = 0.0
     ctx = (prm, table, gx, gw, gq, out, counter, state, diag)
     zmax = max_sinkage(prm)
-    load = prm[P_LOAD]
-    z0 = z_guess
-    if not 0.0 < z0 < zmax:
-        z0 = start_sinkage(zmax, ctx)
+    if 0.0 < z_guess < zmax and newton_solve(z_guess, slip_guess, zmax, ctx, rtol, result):
+        result[3] = counter[0]
+        return
+    state[0] = slip_guess
+    z0 = start_sinkage(zmax, ctx)
     if z0 > 0.0 and newton_solve(z0, slip_guess, zmax, ctx, rtol, result):
         result[3] = counter[0]
         return
@@ -263,12 +267,13 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
 @kernel
 def start_sinkage(zmax, ctx):
     """A start for Newton without a guess: F_z(z) = W at the guessed slip, to 2 % of W (about 5 evaluations);
-    0 where the deepest sinkage does not carry the load at that slip (ground or too deep: robust_solve decides).
+    0 where the deepest sinkage is far from carrying the load (ground or too deep: robust_solve decides).
     """
     load = ctx[0][P_LOAD]
     f_hi = quick_residual(zmax, ctx)
     if not f_hi > 0.0:
-        return 0.0
+        # at another slip the deepest sinkage may still carry the load: a close call starts Newton near it
+        return DEEP_START * zmax if f_hi > -DEEP_MARGIN * load else 0.0
     z_hi = zmax
     z_lo = SHALLOW_FRACTION * zmax
     f_lo = quick_residual(z_lo, ctx)
@@ -359,6 +364,8 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
         lam = 1.0
         if z + dz > zmax:
             lam = (zmax - z) / dz
+            if lam < 1e-3:  # pressed against the deepest sinkage: the wheel may reach the ground
+                return ground_solve(zmax, sl, jac[1, 1], ctx, ftol, result)
         if z + lam * dz <= 0.0:
             lam = 0.5 * z / abs(dz)
         if abs(sl + lam * ds) >= SLIP_LIMIT:
@@ -398,6 +405,40 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
         sl = sn
         f[0] = fn[0]
         f[1] = fn[1]
+    return False
+
+
+@kernel
+def ground_solve(zmax, slip0, dtds, ctx, ftol, result):
+    """The ground regime from Newton: T = 0 in slip at the deepest sinkage by the secant method, started with
+    the slope dT/di; True with result = (zmax, slip, GROUND, -, ground force) if F_z < W there, else False.
+    """
+    prm = ctx[0]
+    if not prm[P_DEPTH] <= prm[P_RD] or dtds == 0.0 or not math.isfinite(dtds):
+        return False  # too deep (or no slope): robust_solve says which
+    f = np.empty(2)
+    sl = slip0
+    if not scaled_residuals(zmax, sl, ctx, f):
+        return False
+    for _ in range(GROUND_ITERATIONS):
+        if abs(f[1]) <= ftol:
+            if f[0] >= 0.0:
+                return False  # the snow carries the load after all
+            result[0] = zmax
+            result[1] = sl
+            result[2] = GROUND
+            result[4] = -f[0] * prm[P_LOAD]
+            return True
+        step = -f[1] / dtds
+        sn = sl + step
+        if abs(sn) >= SLIP_LIMIT:
+            return False
+        t_old = f[1]
+        if not scaled_residuals(zmax, sn, ctx, f):
+            return False
+        if f[1] != t_old:
+            dtds = (f[1] - t_old) / step
+        sl = sn
     return False
 
 
