@@ -11,6 +11,8 @@ import numpy as np
 from scipy import integrate
 
 from .forces import layout as Lay
+from .forces.compression import pressure_y, pressure_z
+from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
 from .passes.run import SnowState, solve_pass, solve_passes
 from .solver.pack import pack_parameters, rule
@@ -29,8 +31,11 @@ def _best(fn, repeat: int, number: int) -> float:
 
 
 def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
-    """F_z, F_y, T of Eq. 55-57 by adaptive quadrature (scipy.integrate.quad), nested for s_co (Eq. 28)."""
-    geo = np.empty(8)
+    """F_z, F_y, T of Eq. 55-57 by adaptive quadrature (scipy.integrate.quad), nested for s_co (Eq. 28).
+
+    Built from the equation-by-equation functions (local_state, width_at, Eq. 40, 41, 57), not from the
+    sine-cosine forms of the fast kernel, so it checks those as well as the fixed rules."""
+    geo = np.empty(Lay.N_GEO)
     RS.contact_geometry(theta_e, prm, geo)
     tm = geo[1]
 
@@ -52,15 +57,15 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
 
     def fz(t):
         b, r_R, p, a = parts(t)
-        return b * r_R * p * math.cos(a)
+        return b * r_R * pressure_z(p, a)
 
     def fy(t):
         b, r_R, p, a = parts(t)
-        return b * r_R * p * math.sin(a)
+        return b * r_R * pressure_y(p, a)
 
     def tq(t):
         b, r_R, p, a = parts(t)
-        return b * p * r_R * math.sin(t - a)
+        return b * p * moment_arm(t, a, r_R)
 
     cr = np.empty(3)
     n = RS.delta_crossings(t_cs, tm, slip, prm, geo, cr)

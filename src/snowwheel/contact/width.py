@@ -16,6 +16,17 @@ def friction_width(delta, mu, a_dR, b_dR):
 
 
 @kernel
+def friction_width_closed(sin_delta, mu, a_dR, b_dR):
+    """Eq. 24, 25 and 45 in closed form, b_mu = 2 a^2 sqrt(m^2 - 1) / sqrt(a^2 (m^2 - 1) + b^2) with
+    m = sin(delta) sqrt(1 + mu^2), 0 where m <= 1, m (the same as friction_width; docs/model.md Q1)."""
+    m = sin_delta * math.sqrt(1.0 + mu * mu)
+    if m <= 1.0:
+        return 0.0
+    k = m * m - 1.0
+    return 2.0 * a_dR * a_dR * math.sqrt(k) / math.sqrt(a_dR * a_dR * k + b_dR * b_dR)
+
+
+@kernel
 def immersed_width(depth_below_surface, a_dR, b_dR):
     """b_max: width of the tread ellipse below the original snow surface at a radial depth, m (docs/model.md W2)."""
     if depth_below_surface <= 0.0:
@@ -37,14 +48,20 @@ def friction_width_limited(b_mu, b_max):
 @kernel
 def width_2pi_region(theta, delta, b_2pi, b_max, a_dR):
     """Eq. 47: b_2pi_lim in the 2 pi region (theta > 2 pi or delta > pi/2), limited by depth and tyre width, m."""
-    if theta > 2.0 * math.pi or delta > 0.5 * math.pi:
-        lim = b_2pi
-        if b_max < lim:
-            lim = b_max
-        if 2.0 * a_dR < lim:
-            lim = 2.0 * a_dR
-        return lim
-    return 0.0
+    return width_2pi_limit(theta > 2.0 * math.pi or delta > 0.5 * math.pi, b_2pi, b_max, a_dR)
+
+
+@kernel
+def width_2pi_limit(in_region, b_2pi, b_max, a_dR):
+    """Eq. 47 once the region is known: min(b_2pi, b_max, 2 a_dR) inside the 2 pi region, else 0, m."""
+    if not in_region:
+        return 0.0
+    lim = b_2pi
+    if b_max < lim:
+        lim = b_max
+    if 2.0 * a_dR < lim:
+        lim = 2.0 * a_dR
+    return lim
 
 
 @kernel

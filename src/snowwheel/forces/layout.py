@@ -48,3 +48,6 @@ O_THMAX = 18     # theta_max, rad
 O_PTAU = 19      # p(theta_tau), Pa
 N_OUT = 20
 
+
+# contact geometry vector (forces.resultants.contact_geometry)
+N_GEO = 10

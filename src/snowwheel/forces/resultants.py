@@ -13,25 +13,26 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..contact.width import (compressive_width, friction_width, friction_width_limited, immersed_width,
-                             width_2pi_region)
-from ..kinematics.cycloid import (advance_per_radian, deforming_cycloid_rates, moment_arm, pressure_direction,
+from ..contact.width import (compressive_width, friction_width, friction_width_closed, friction_width_limited,
+                             immersed_width, width_2pi_limit, width_2pi_region)
+from ..kinematics.cycloid import (advance_per_radian, deforming_cycloid_rates, pressure_direction,
                                   pressure_tangent_angle, tangent_angle)
 from ..tyre.geometry import (contact_centre_distance, contact_circle_radius, deformed_a_axis, deformed_b_axis,
                              deformed_radius, deformed_radius_derivative, trailing_contact_angle)
 from .compression import (compression_pressure, cycloid_speed, friction_coefficient_at, initial_pack_length,
-                          pressure_normal, pressure_y, pressure_z, shear_limit_residual, shear_strength,
+                          pressure_normal, shear_strength,
                           tangential_pack_length)
-from .flow_region import (flow_normal_pressure, flow_resistance_force, flow_shear_force_y, flow_shear_force_z,
+from .flow_region import (flow_resistance_force, flow_shear_force_y, flow_shear_force_z,
                           flow_shear_torque, flow_torque)
 from .quadrature import Rule
-from .layout import (N_OUT, O_AF, O_FF, O_FR0, O_FTY, O_FTZ, O_FY, O_FYC, O_FZ, O_FZC, O_PTAU, O_SCOTAU, O_T,
+from .layout import (N_GEO, N_OUT, O_AF, O_FF, O_FR0, O_FTY, O_FTZ, O_FY, O_FYC, O_FZ, O_FZC, O_PTAU, O_SCOTAU, O_T,
                      O_TC, O_TF, O_THCS, O_THMAX, O_THTAU, O_TR0, O_TT, O_Z, P_A, P_AMU, P_B, P_B2PI, P_BCOC,
                      P_BMU, P_CFT, P_DEPTH, P_FIRST, P_FR0, P_PDA, P_PDB, P_PF, P_PW, P_R, P_R0, P_RD, P_RDL,
                      P_SC, P_SCOP, P_ZR)
 
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
+COS_HALF_PI = math.cos(HALF_PI)  # 6.1e-17
 N_SCAN = 24        # scan points for theta_cs, the delta = pi/2 crossings and the width switches
 N_SCAN_WIDTH = 12  # scan points for the width switches (isolated kinks)
 ANGLE_TOL = 1e-13  # rad, bracket width at which theta_cs stops (it is reported)
@@ -87,7 +88,8 @@ def falsi_update(st, x, fx):
 
 @kernel
 def contact_geometry(theta_e, prm, geo):
-    """Eq. 6-9 for one entry angle: fills geo = (theta_e, theta_max, theta_b, R, l, z, alpha1, alpha2); False if no contact."""
+    """Eq. 6-9 for one entry angle: geo = (theta_e, theta_max, theta_b, R, l, z, alpha1, alpha2, sin theta_b,
+    cos theta_b) (N_GEO values); False if no contact."""
     r = prm[P_R]
     r_d = prm[P_RD]
     a2 = trailing_contact_angle(r, r_d)
@@ -102,11 +104,15 @@ def contact_geometry(theta_e, prm, geo):
         geo[2] = TWO_PI
         geo[3] = r
         geo[4] = 0.0
+        geo[8] = 0.0
+        geo[9] = 1.0
         return False
     R = contact_circle_radius(z, a1, a2)
     geo[2] = TWO_PI + 0.5 * (a2 - a1)
     geo[3] = R
     geo[4] = contact_centre_distance(R, r, a1, a2)
+    geo[8] = math.sin(geo[2])
+    geo[9] = math.cos(geo[2])
     return True
 
 
@@ -125,19 +131,69 @@ def local_state(theta, slip, prm, geo):
 
 
 @kernel
+def fast_state(theta, slip, prm, geo):
+    """Eq. 9, 11-14 at theta in sine-cosine form (docs/model.md Q1): (r_R, ds/dtheta, cos alpha, sin alpha,
+    cos beta, sin beta, sin delta, cos delta, z_iR, sin theta, cos theta).
+
+    The quantities of local_state without an inverse trigonometric call: cos(atan(x)) = 1/sqrt(1 + x^2) and
+    the angle-sum rules; sin(theta - theta_b) from the stored sine and cosine of theta_b.
+    """
+    st = math.sin(theta)
+    ct = math.cos(theta)
+    r_R = prm[P_R]
+    dr = 0.0
+    if geo[0] < theta < geo[1]:  # on the contact circle (Eq. 9)
+        sdl = st * geo[9] - ct * geo[8]
+        cdl = ct * geo[9] + st * geo[8]
+        ll = geo[4]
+        q = math.sqrt(geo[3] * geo[3] - ll * ll * sdl * sdl)
+        r_R = -ll * cdl + q
+        dr = ll * sdl - ll * ll * sdl * cdl / q
+    ty = -dr * st - r_R * ct  # the wheel surface's tangent (beta)
+    tz = -dr * ct + r_R * st
+    dy = advance_per_radian(prm[P_R0], slip) + ty  # Eq. 11-12 rates (alpha, Eq. 13)
+    dz = tz
+    spd = cycloid_speed(dy, dz)
+    if dz == 0.0:
+        ca = 0.0
+        sa = 1.0
+    else:
+        ca = abs(dz) / spd
+        sa = dy / spd if dz > 0.0 else -dy / spd
+    if ty == 0.0:
+        cb = 0.0
+        sb = 1.0
+    else:
+        h = math.sqrt(ty * ty + tz * tz)
+        cb = abs(ty) / h
+        sb = abs(tz) / h
+    # Eq. 14: delta = pi/2 - alpha - beta
+    sd = ca * cb - sa * sb
+    cd = sa * cb + ca * sb
+    return r_R, spd, ca, sa, cb, sb, sd, cd, prm[P_RD] - r_R * ct, st, ct
+
+
+@kernel
+def delta_at(theta, slip, prm, geo):
+    """delta (Eq. 14) at theta, rad, in (-pi/2, pi)."""
+    st = fast_state(theta, slip, prm, geo)
+    return math.atan2(st[6], st[7])
+
+
+@kernel
 def angle_function(kind, theta, slip, prm, geo):
     """delta(theta) minus a threshold: kind 0: pi/2 - atan(mu_p0), 1: pi/2, 2: pi/2 + atan(mu_p0), rad.
 
     Eq. 26 holds (sin delta sqrt(1 + mu_p0^2) >= 1) exactly where delta lies between thresholds 0 and 2;
     kind 1 is the 2 pi-region switch of Eq. 47.
     """
-    st = local_state(theta, slip, prm, geo)
+    delta = delta_at(theta, slip, prm, geo)
     w = math.atan(prm[P_AMU])
     if kind == 0:
-        return st[6] - (HALF_PI - w)
+        return delta - (HALF_PI - w)
     if kind == 2:
-        return st[6] - (HALF_PI + w)
-    return st[6] - HALF_PI
+        return delta - (HALF_PI + w)
+    return delta - HALF_PI
 
 
 @kernel
@@ -211,6 +267,30 @@ def pressure_from_state(alpha, z_iR, s_co, prm, geo):
 
 
 @kernel
+def pressure_fast(cos_alpha, z_iR, s_co, prm, geo):
+    """Eq. 27, 29, 39 with cos(alpha) known (fast_state), Pa."""
+    z_t = z_iR + (prm[P_DEPTH] - geo[5])
+    if z_t < 0.0:
+        z_t = 0.0
+    # alpha = pi/2 (level trailing end, dz_iR = 0) has cos(alpha) = COS_HALF_PI in floating point, as in Eq. 27
+    s_coi = initial_pack_length(s_co, z_t / max(cos_alpha, COS_HALF_PI))
+    return compression_pressure(s_co, s_coi, prm[P_PW], prm[P_ZR])
+
+
+@kernel
+def shear_residual_fast(p, sin_delta, cos_delta, table):
+    """Eq. 44 from sin and cos of delta: tau_max(p sin delta) - |p cos delta|, Pa."""
+    return shear_strength(p * sin_delta, table) - abs(p * cos_delta)
+
+
+@kernel
+def pressure_fast_at(theta, s_co, slip, prm, geo):
+    """Eq. 27, 29, 39 at theta for compressed length s_co: (p, sin delta, cos delta)."""
+    st = fast_state(theta, slip, prm, geo)
+    return pressure_fast(st[2], st[8], s_co, prm, geo), st[6], st[7]
+
+
+@kernel
 def pressure_at(theta, s_co, slip, prm, geo):
     """Eq. 27, 29, 39 at theta for compressed length s_co: (p, delta, alpha)."""
     st = local_state(theta, slip, prm, geo)
@@ -224,8 +304,7 @@ def arc_length(t0, t1, slip, prm, geo, gx, gw):
     mid = 0.5 * (t1 + t0)
     s = 0.0
     for j in range(gx.shape[0]):
-        st = local_state(mid + hw * gx[j], slip, prm, geo)
-        s += gw[j] * cycloid_speed(st[2], st[3])
+        s += gw[j] * fast_state(mid + hw * gx[j], slip, prm, geo)[1]
     return s * hw
 
 
@@ -241,8 +320,9 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
     s_start = prm[P_SCOP]
     built = False
     spd = np.empty(n)
-    alp = np.empty(n)
-    dlt = np.empty(n)
+    cal = np.empty(n)
+    sdl = np.empty(n)
+    cdl = np.empty(n)
     zir = np.empty(n)
     prev_t = theta_cs
     prev_s = s_start
@@ -253,18 +333,19 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
         hw = 0.5 * h
         mid = a + hw
         for j in range(n):
-            st = local_state(mid + hw * gx[j], slip, prm, geo)
-            spd[j] = cycloid_speed(st[2], st[3])
-            alp[j] = st[4]
-            dlt[j] = st[6]
-            zir[j] = st[7]
+            st = fast_state(mid + hw * gx[j], slip, prm, geo)
+            spd[j] = st[1]
+            cal[j] = st[2]
+            sdl[j] = st[6]
+            cdl[j] = st[7]
+            zir[j] = st[8]
         for j in range(n):
             t = mid + hw * gx[j]
             s = s_start
             for m in range(n):
                 s += hw * gq[j, m] * spd[m]
-            p = pressure_from_state(alp[j], zir[j], s, prm, geo)
-            g = shear_limit_residual(p, dlt[j], table)
+            p = pressure_fast(cal[j], zir[j], s, prm, geo)
+            g = shear_residual_fast(p, sdl[j], cdl[j], table)
             if g > 0.0:
                 built = True
             elif built and have_prev and prev_g > 0.0:
@@ -274,8 +355,8 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
                 for _ in range(50):
                     root = falsi_point(fs)
                     s_r = prev_s + arc_length(prev_t, root, slip, prm, geo, rx, rw)
-                    pr, dr, ar = pressure_at(root, s_r, slip, prm, geo)
-                    gr = shear_limit_residual(pr, dr, table)
+                    pr, sdr, cdr = pressure_fast_at(root, s_r, slip, prm, geo)
+                    gr = shear_residual_fast(pr, sdr, cdr, table)
                     if fs[1] - fs[0] < KINK_TOL or abs(gr) < 1e-9:
                         break
                     falsi_update(fs, root, gr)
@@ -311,21 +392,26 @@ def width_at(theta, p, delta, r_R, z_iR, prm, geo):
 
 
 @kernel
-def width_switch_residual(theta, s_co, t_tau, p_tau, slip, prm, geo):
-    """b_co_mu - b_2pi at theta (Eq. 46-48): its sign changes are where the max() of Eq. 48 switches, m."""
-    st = local_state(theta, slip, prm, geo)
-    r_R = st[0]
-    delta = st[6]
-    p = p_tau if theta >= t_tau else pressure_from_state(st[4], st[7], s_co, prm, geo)
+def width_parts(theta, cos_theta, p, sin_delta, cos_delta, r_R, z_iR, prm, geo):
+    """First pass (Eq. 45-47) from fast_state's sines and cosines: (b_co_mu, b_2pi_lim), m."""
     d_R = prm[P_R] - r_R
     a_dR = deformed_a_axis(prm[P_A], prm[P_PDA], d_R)
     b_dR = deformed_b_axis(prm[P_B], prm[P_PDB], d_R)
-    mu = friction_coefficient_at(pressure_normal(p, delta), prm[P_AMU], prm[P_BMU])
-    c = math.cos(theta)
-    depth = (geo[5] - st[7]) / c if c > 1e-9 else 1.0
+    mu = friction_coefficient_at(p * sin_delta, prm[P_AMU], prm[P_BMU])
+    depth = (geo[5] - z_iR) / cos_theta if cos_theta > 1e-9 else 1.0
     b_max = immersed_width(depth, a_dR, b_dR)
-    b_com = friction_width_limited(friction_width(delta, mu, a_dR, b_dR), b_max)
-    return b_com - width_2pi_region(theta, delta, prm[P_B2PI], b_max, a_dR)
+    b_com = friction_width_limited(friction_width_closed(sin_delta, mu, a_dR, b_dR), b_max)
+    # delta > pi/2 exactly where cos(delta) < 0 (delta lies in (-pi/2, pi))
+    return b_com, width_2pi_limit(theta > TWO_PI or cos_delta < 0.0, prm[P_B2PI], b_max, a_dR)
+
+
+@kernel
+def width_switch_residual(theta, s_co, t_tau, p_tau, slip, prm, geo):
+    """b_co_mu - b_2pi at theta (Eq. 46-48): its sign changes are where the max() of Eq. 48 switches, m."""
+    st = fast_state(theta, slip, prm, geo)
+    p = p_tau if theta >= t_tau else pressure_fast(st[2], st[8], s_co, prm, geo)
+    b_com, b_2pi = width_parts(theta, st[10], p, st[6], st[7], st[0], st[8], prm, geo)
+    return b_com - b_2pi
 
 
 @kernel
@@ -377,7 +463,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
     """F_z, F_y, T and their parts at (theta_e, i) (Eq. 55-57 first pass, 62-64 later passes) into ``out``."""
     for k in range(N_OUT):
         out[k] = 0.0
-    geo = np.empty(8)
+    geo = np.empty(N_GEO)
     r = prm[P_R]
     f_r0 = prm[P_FR0]
     out[O_FR0] = -f_r0
@@ -398,7 +484,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
 
     # --- flow region (Eq. 49-54) ---
     if t_cs > theta_e:
-        z_cs = local_state(t_cs, slip, prm, geo)[7]
+        z_cs = fast_state(t_cs, slip, prm, geo)[8]
         area = 2.0 * prm[P_A] * (geo[5] - z_cs)
         if area < 0.0:
             area = 0.0
@@ -414,15 +500,16 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         i_r = 0.0
         adv = advance_per_radian(prm[P_R0], slip)
         for j in range(n):
-            st = local_state(mid + hw * gx[j], slip, prm, geo)
-            beta = st[5]
-            tau = shear_strength(flow_normal_pressure(prm[P_PF], beta), table)
+            st = fast_state(mid + hw * gx[j], slip, prm, geo)
+            cb = st[4]
+            sb = st[5]
+            tau = shear_strength(prm[P_PF] * sb, table)  # Eq. 50: p_fn = p_f sin(beta)
             # the shear opposes the sliding of the tyre surface over the snow (docs/model.md S1): the tyre
             # slides back-down along its surface where adv cos(beta) < r_R, as Eq. 52-54 assume
-            if adv * math.cos(beta) > st[0]:
+            if adv * cb > st[0]:
                 tau = -tau
-            i_cos += gw[j] * tau * math.cos(beta)
-            i_sin += gw[j] * tau * math.sin(beta)
+            i_cos += gw[j] * tau * cb
+            i_sin += gw[j] * tau * sb
             i_tau += gw[j] * tau
             i_r += gw[j] * st[0]
         i_cos *= hw
@@ -439,7 +526,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         t_tau, s_tau = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW)
         out[O_THTAU] = t_tau
         out[O_SCOTAU] = s_tau
-        p_tau = pressure_at(t_tau, s_tau, slip, prm, geo)[0] if t_tau < tm else 0.0
+        p_tau = pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0] if t_tau < tm else 0.0
         out[O_PTAU] = p_tau
         # breakpoints
         bp = np.empty(16)
@@ -470,8 +557,10 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         fy = 0.0
         tq = 0.0
         s_start = prm[P_SCOP]
+        first = prm[P_FIRST] > 0.5
+        b_coc = prm[P_BCOC]
         spd = np.empty(n)
-        nodes = np.empty((n, 4))
+        nodes = np.empty((n, 8))
         for seg in range(nb - 1):
             a0 = bp[seg]
             a1 = bp[seg + 1]
@@ -481,29 +570,37 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
             mid = 0.5 * (a1 + a0)
             held = a0 >= t_tau
             for j in range(n):
-                st = local_state(mid + hw * gx[j], slip, prm, geo)
-                spd[j] = cycloid_speed(st[2], st[3])
+                st = fast_state(mid + hw * gx[j], slip, prm, geo)
+                spd[j] = st[1]
                 nodes[j, 0] = st[0]
-                nodes[j, 1] = st[4]
-                nodes[j, 2] = st[6]
-                nodes[j, 3] = st[7]
+                nodes[j, 1] = st[2]
+                nodes[j, 2] = st[3]
+                nodes[j, 3] = st[6]
+                nodes[j, 4] = st[7]
+                nodes[j, 5] = st[8]
+                nodes[j, 6] = st[9]
+                nodes[j, 7] = st[10]
             for j in range(n):
-                t = mid + hw * gx[j]
                 r_R = nodes[j, 0]
-                alpha = nodes[j, 1]
-                delta = nodes[j, 2]
+                ca = nodes[j, 1]
+                sa = nodes[j, 2]
                 if held:
                     p = p_tau
                 else:
                     s = s_start
                     for m in range(n):
                         s += hw * gq[j, m] * spd[m]
-                    p = pressure_from_state(alpha, nodes[j, 3], s, prm, geo)
-                b_co = width_at(t, p, delta, r_R, nodes[j, 3], prm, geo)
-                wj = gw[j] * hw * b_co
-                fz += wj * r_R * pressure_z(p, alpha)
-                fy += wj * r_R * pressure_y(p, alpha)
-                tq += wj * p * moment_arm(t, alpha, r_R)
+                    p = pressure_fast(ca, nodes[j, 5], s, prm, geo)
+                if first:
+                    b_com, b_2pi = width_parts(mid + hw * gx[j], nodes[j, 7], p, nodes[j, 3], nodes[j, 4], r_R,
+                                               nodes[j, 5], prm, geo)
+                    b_co = compressive_width(b_2pi, b_com)
+                else:
+                    b_co = b_coc
+                wj = gw[j] * hw * b_co * p
+                fz += wj * r_R * ca  # Eq. 41, 55: p_z = p cos(alpha)
+                fy += wj * r_R * sa  # Eq. 40, 56: p_y = p sin(alpha)
+                tq += wj * r_R * (nodes[j, 6] * ca - nodes[j, 7] * sa)  # Eq. 57: s_M = r_R sin(theta - alpha)
             if not held:
                 w = 0.0
                 for m in range(n):
@@ -512,8 +609,9 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         out[O_FZC] = fz
         out[O_FYC] = fy
         out[O_TC] = r * tq
-    else:
+    else:  # no compression on this pass: the snow keeps the compression it carried in (Eq. 61)
         out[O_THTAU] = tm
+        out[O_SCOTAU] = prm[P_SCOP]
 
     out[O_FZ] = out[O_FZC] + out[O_FTZ]
     out[O_FY] = out[O_FYC] + out[O_FTY] + out[O_FF] + out[O_FR0]

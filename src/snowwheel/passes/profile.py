@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..forces import resultants as RS
+from ..forces.layout import N_GEO
 from ..solver.pack import pack_parameters
 from .run import PassesResult
 
@@ -65,7 +66,7 @@ def contact_profile(result: PassesResult, pass_number: int = 1, n: int = 200) ->
     prm, table = pack_parameters(snow=result.snow, tyre=tyre, load=result.load, speed=result.speed,
                                  depth=pr.depth, carried_compression=pr.carried_in,
                                  first_pass=pr.pass_number == 1 and pr.carried_in == 0.0)
-    geo = np.empty(8)
+    geo = np.empty(N_GEO)
     RS.contact_geometry(pr.entry_angle, prm, geo)
     th = np.linspace(pr.entry_angle, pr.trailing_angle, n)
     st = np.array([RS.local_state(t, pr.slip, prm, geo) for t in th])

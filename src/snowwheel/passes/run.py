@@ -198,7 +198,7 @@ _ERROR_KINDS = {Eq.NO_TORQUE_BALANCE: "no_torque_balance", Eq.NO_LOAD_BALANCE: "
 
 
 def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: SnowState,
-               options: SolverOptions | None = None, slip_guess: float = 0.0,
+               options: SolverOptions | None = None, slip_guess: float = FIRST_SLIP_GUESS,
                sinkage_guess: float | None = None) -> PassResult:
     """Equilibrium of one pass in the snow ``state`` (F_z = W, T = 0), or the ground regime.
 
