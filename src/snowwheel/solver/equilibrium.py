@@ -38,6 +38,14 @@ GUESS_STEP = 0.01        # first step (share of the guess) of the bracket around
 GUESS_TRIES = 4
 QUICK_MARGIN = 0.5      # an unbalanced F_z - W beyond this share of W settles the sign of a bracket end
 MAX_BRENT = 100
+# a bracket whose ends both miss the tolerance by JUMP_MARGIN is a jump when it is narrower than JUMP_WIDTH
+# (relative sinkage) or SLIP_JUMP_WIDTH (slip), or when F_z changes across it faster than JUMP_SLOPE W/z (T
+# faster than SLIP_JUMP_SLOPE W r per unit slip): on the grids measured |dF_z/dz| z < 3 W, |dT/di| < 30 W r
+JUMP_WIDTH = 1e-7
+SLIP_JUMP_WIDTH = 1e-12
+JUMP_SLOPE = 1e3
+SLIP_JUMP_SLOPE = 1e4
+JUMP_MARGIN = 100.0
 START_ITERATIONS = 8    # regula falsi steps of the Newton start in sinkage
 START_MARGIN = 0.02     # ... to this share of W
 DEEP_START = 0.97       # Newton start (share of the deepest sinkage) where that only just fails the load ...
@@ -134,6 +142,16 @@ def brent_step(s):
 
 
 @kernel
+def is_jump(lo, hi, f_lo, f_hi, width, slope_max, ftol):
+    """A bracket narrower than ``width``, or across which f changes faster than ``slope_max``, whose ends both
+    miss the tolerance by JUMP_MARGIN: the function jumps there (theta_tau moving between shear-failure
+    windows), no root to refine."""
+    if abs(f_lo) <= JUMP_MARGIN * ftol or abs(f_hi) <= JUMP_MARGIN * ftol:
+        return False
+    return hi - lo < width or abs(f_hi - f_lo) > slope_max * (hi - lo)
+
+
+@kernel
 def torque_at(slip, ctx):
     """Axle torque T at slip i for the entry angle held in ctx."""
     theta_e, prm, table, gx, gw, gq, out, counter = ctx
@@ -190,8 +208,17 @@ def torque_balance(theta_e, slip_guess, prm, table, gx, gw, gq, out, counter, rt
         x, done = brent_step(bs)
         if done:
             break
-        bs[4] = torque_at(x, ctx)
+        fx = torque_at(x, ctx)
+        bs[4] = fx
         last = x
+        if (fx < 0.0) == (flo < 0.0):
+            lo = x
+            flo = fx
+        else:
+            hi = x
+            fhi = fx
+        if is_jump(lo, hi, flo, fhi, SLIP_JUMP_WIDTH, SLIP_JUMP_SLOPE * t_scale, ftol):
+            break
     root = bs[1]
     froot = bs[4]
     if last != root:
@@ -258,6 +285,9 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     if z0 > 0.0 and newton_solve(z0, slip_guess, zmax, ctx, rtol, result):
         result[3] = counter[0]
         return
+    if z0 < 0.0 and deepest_settles(zmax, slip_guess, ctx, rtol, result):
+        result[3] = counter[0]
+        return
     state[0] = slip_guess
     state[1] = rtol
     state[2] = 0.0
@@ -267,13 +297,14 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
 @kernel
 def start_sinkage(zmax, ctx):
     """A start for Newton without a guess: F_z(z) = W at the guessed slip, to 2 % of W (about 5 evaluations);
-    0 where the deepest sinkage is far from carrying the load (ground or too deep: robust_solve decides).
+    -1 where the deepest sinkage is far from carrying the load (ground or too deep), 0 where even the
+    shallowest one tried (5e-14 of it) carries it.
     """
     load = ctx[0][P_LOAD]
     f_hi = quick_residual(zmax, ctx)
     if not f_hi > 0.0:
         # at another slip the deepest sinkage may still carry the load: a close call starts Newton near it
-        return DEEP_START * zmax if f_hi > -DEEP_MARGIN * load else 0.0
+        return DEEP_START * zmax if f_hi > -DEEP_MARGIN * load else -1.0
     z_hi = zmax
     z_lo = SHALLOW_FRACTION * zmax
     f_lo = quick_residual(z_lo, ctx)
@@ -336,7 +367,7 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
     True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
     not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
     """
-    ftol = 0.1 * rtol if rtol >= 1e-10 else rtol
+    ftol = newton_tolerance(rtol)
     f = np.empty(2)
     fn = np.empty(2)
     fd = np.empty(2)
@@ -410,12 +441,14 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
 
 @kernel
 def ground_solve(zmax, slip0, dtds, ctx, ftol, result):
-    """The ground regime from Newton: T = 0 in slip at the deepest sinkage by the secant method, started with
-    the slope dT/di; True with result = (zmax, slip, GROUND, -, ground force) if F_z < W there, else False.
+    """The deepest sinkage without a load balance: T = 0 in slip at z_max by the secant method, started with
+    the slope dT/di. True where F_z < W there, with result = (z_max, slip, GROUND, -, ground force) if the
+    ground is within reach (depth <= r_d), else TOO_DEEP; False otherwise (robust_solve decides).
     """
     prm = ctx[0]
-    if not prm[P_DEPTH] <= prm[P_RD] or dtds == 0.0 or not math.isfinite(dtds):
-        return False  # too deep (or no slope): robust_solve says which
+    diag = ctx[8]
+    if dtds == 0.0 or not math.isfinite(dtds):
+        return False
     f = np.empty(2)
     sl = slip0
     if not scaled_residuals(zmax, sl, ctx, f):
@@ -426,8 +459,13 @@ def ground_solve(zmax, slip0, dtds, ctx, ftol, result):
                 return False  # the snow carries the load after all
             result[0] = zmax
             result[1] = sl
-            result[2] = GROUND
-            result[4] = -f[0] * prm[P_LOAD]
+            if prm[P_DEPTH] <= prm[P_RD]:
+                result[2] = GROUND
+                result[4] = -f[0] * prm[P_LOAD]
+            else:
+                result[2] = TOO_DEEP  # the load cannot be carried whatever the slip
+                diag[4] = zmax
+                diag[5] = f[0] * prm[P_LOAD]
             return True
         step = -f[1] / dtds
         sn = sl + step
@@ -440,6 +478,27 @@ def ground_solve(zmax, slip0, dtds, ctx, ftol, result):
             dtds = (f[1] - t_old) / step
         sl = sn
     return False
+
+
+@kernel
+def deepest_settles(zmax, slip0, ctx, rtol, result):
+    """Ground or too deep straight from the deepest sinkage (where it is far from carrying the load at the
+    guessed slip): the slope dT/di by a forward difference, then ground_solve; False if it does not settle."""
+    f = np.empty(2)
+    fd = np.empty(2)
+    if not scaled_residuals(zmax, slip0, ctx, f):
+        return False
+    hs = FD_STEP if slip0 < 0.0 else -FD_STEP
+    if not scaled_residuals(zmax, slip0 + hs, ctx, fd) or fd[1] == f[1]:
+        return False
+    dtds = (fd[1] - f[1]) / hs
+    return ground_solve(zmax, slip0 - f[1] / dtds, dtds, ctx, newton_tolerance(rtol), result)
+
+
+@kernel
+def newton_tolerance(rtol):
+    """Tolerance of the scaled residuals on the fast path: rtol/10 (rtol itself below 1e-10)."""
+    return 0.1 * rtol if rtol >= 1e-10 else rtol
 
 
 @kernel
@@ -533,7 +592,20 @@ def refine_sinkage(ctx, z_lo, f_lo, z_hi, f_hi, slip_hi, rtol, result, diag):
         x, done = brent_step(bs)
         if done:
             break
-        bs[4] = load_residual(x, ctx)
+        fx = load_residual(x, ctx)
+        bs[4] = fx
+        if fx < 0.0:
+            z_lo = x
+            f_lo = fx
+        else:
+            z_hi = x
+            f_hi = fx
+        if is_jump(z_lo, z_hi, f_lo, f_hi, JUMP_WIDTH * z_hi, JUMP_SLOPE * load / z_hi, rtol * load):
+            break
+    diag[4] = z_lo  # the last bracket: where the load function jumps, if it did not converge
+    diag[5] = f_lo
+    diag[6] = z_hi
+    diag[7] = f_hi
     root = bs[1]
     froot = load_residual(root, ctx)  # leave ``out`` and the slip at the root
     result[0] = root
