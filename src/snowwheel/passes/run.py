@@ -212,9 +212,18 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
     check_range("carried_compression", state.carried_compression, 0.0, 10.0, unit="m")
     if state.pass_number < 1:
         raise InputError("pass_number", state.pass_number, "an integer >= 1")
-    first = state.pass_number == 1 and state.carried_compression == 0.0
     prm, table = pack_parameters(snow=snow, tyre=tyre, load=load, speed=speed, depth=state.depth,
-                                 carried_compression=state.carried_compression, first_pass=first)
+                                 carried_compression=state.carried_compression, first_pass=True)
+    return _solve_packed(prm, table, tyre=tyre, load=load, state=state, options=options, slip_guess=slip_guess,
+                         sinkage_guess=sinkage_guess)
+
+
+def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float, state: SnowState,
+                  options: SolverOptions, slip_guess: float, sinkage_guess: float | None) -> PassResult:
+    """solve_pass on inputs already checked and packed (``prm`` gets the state's depth, s_cop, first-pass flag)."""
+    prm[Lay.P_DEPTH] = state.depth
+    prm[Lay.P_SCOP] = state.carried_compression
+    prm[Lay.P_FIRST] = 1.0 if state.pass_number == 1 and state.carried_compression == 0.0 else 0.0
     R = rule(options.quadrature_order)
     result = np.zeros(5)
     diag = np.zeros(8)
@@ -300,6 +309,8 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     _check_case(tyre, load, speed, depth)
     options = options or SolverOptions()
     state = SnowState(depth=depth)
+    prm, table = pack_parameters(snow=snow, tyre=tyre, load=load, speed=speed, depth=depth, carried_compression=0.0,
+                                 first_pass=True)
     out: list[PassResult] = []
     slip = FIRST_SLIP_GUESS
     for k in range(int(passes)):
@@ -310,8 +321,8 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
         elif k >= 2 and out[-1].regime == "snow" and out[-2].regime == "snow":
             z_guess, slip = _predict(out[-2], out[-1], state.depth)
         try:
-            res = solve_pass(snow=snow, tyre=tyre, load=load, speed=speed, state=state, options=options,
-                             slip_guess=slip, sinkage_guess=z_guess)
+            res = _solve_packed(prm, table, tyre=tyre, load=load, state=state, options=options, slip_guess=slip,
+                                sinkage_guess=z_guess)
         except EquilibriumError as exc:
             exc.partial = tuple(out)  # the passes solved before the failing one
             raise
