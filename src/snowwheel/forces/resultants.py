@@ -38,7 +38,8 @@ N_SCAN_WIDTH = 12  # scan points for the width switches (isolated kinks)
 ANGLE_TOL = 1e-13  # rad, bracket width at which theta_cs stops (it is reported)
 WIDTH_TOL = 1e-7   # rad, for the width switches: a kink misplaced by 1e-7 rad costs ~1e-14
 KINK_TOL = 1e-9    # rad, for breakpoints of the quadrature: a kink misplaced by 1e-9 rad costs ~1e-18
-N_DETECT = 6       # panels over [theta_cs, theta_max] for locating theta_tau
+N_DETECT = 6       # panels over [theta_cs, theta_max] for locating theta_tau (and scanning the width switches)
+MAX_SWITCHES = 8   # delta = pi/2 crossings, and width switches with b_mu roots, kept per evaluation
 # 4-point rule for arc lengths inside one node interval while refining roots (the speed is smooth there)
 _RX, _RW = np.polynomial.legendre.leggauss(4)
 RX = _RX.astype(np.float64)
@@ -309,8 +310,13 @@ def arc_length(t0, t1, slip, prm, geo, gx, gw):
 
 
 @kernel
-def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
-    """theta_tau of Eq. 44 and s_co there: the first failure after the pressure has built up (docs/model.md C3)."""
+def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
+    """theta_tau of Eq. 44 and s_co there: the first failure after the pressure has built up (docs/model.md C3).
+
+    Returns (theta_tau, s_co(theta_tau), n): the n scan rows (theta, s_co, p, sin delta, cos delta, r_R, z_iR,
+    cos theta) of theta_cs, the 8-point nodes of N_DETECT panels over [theta_cs, theta_max] and theta_max,
+    with p = -1 from theta_tau on (held at p(theta_tau)); scan_switches finds the width switches from them.
+    """
     tm = geo[1]
     gx = DX  # the 8-point detection rule
     gw = DW
@@ -319,15 +325,18 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
     h = (tm - theta_cs) / N_DETECT
     s_start = prm[P_SCOP]
     built = False
+    found = False
+    t_tau = tm
+    s_tau = s_start
     spd = np.empty(n)
     cal = np.empty(n)
-    sdl = np.empty(n)
-    cdl = np.empty(n)
-    zir = np.empty(n)
     prev_t = theta_cs
     prev_s = s_start
     prev_g = 0.0
     have_prev = False
+    st0 = fast_state(theta_cs, slip, prm, geo)
+    _scan_row(scan, 0, theta_cs, s_start, pressure_fast(st0[2], st0[8], s_start, prm, geo), st0)
+    ns = 1
     for k in range(N_DETECT):
         a = theta_cs + k * h
         hw = 0.5 * h
@@ -336,16 +345,16 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
             st = fast_state(mid + hw * gx[j], slip, prm, geo)
             spd[j] = st[1]
             cal[j] = st[2]
-            sdl[j] = st[6]
-            cdl[j] = st[7]
-            zir[j] = st[8]
+            _scan_row(scan, ns + j, mid + hw * gx[j], 0.0, -1.0, st)
         for j in range(n):
-            t = mid + hw * gx[j]
+            if found:
+                break
+            t = scan[ns + j, 0]
             s = s_start
             for m in range(n):
                 s += hw * gq[j, m] * spd[m]
-            p = pressure_fast(cal[j], zir[j], s, prm, geo)
-            g = shear_residual_fast(p, sdl[j], cdl[j], table)
+            p = pressure_fast(cal[j], scan[ns + j, 6], s, prm, geo)
+            g = shear_residual_fast(p, scan[ns + j, 3], scan[ns + j, 4], table)
             if g > 0.0:
                 built = True
             elif built and have_prev and prev_g > 0.0:
@@ -360,17 +369,101 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw):
                     if fs[1] - fs[0] < KINK_TOL or abs(gr) < 1e-9:
                         break
                     falsi_update(fs, root, gr)
-                s_r = prev_s + arc_length(prev_t, root, slip, prm, geo, rx, rw)
-                return root, s_r
+                t_tau = root
+                s_tau = prev_s + arc_length(prev_t, root, slip, prm, geo, rx, rw)
+                found = True
+                if t >= t_tau:  # this node is already past theta_tau
+                    break
+            scan[ns + j, 1] = s
+            scan[ns + j, 2] = p
             prev_t = t
             prev_s = s
             prev_g = g
             have_prev = True
+        ns += n
         w = 0.0
         for m in range(n):
             w += gw[m] * spd[m]
         s_start += hw * w
-    return tm, s_start
+    if not found:
+        s_tau = s_start
+    st1 = fast_state(tm, slip, prm, geo)
+    _scan_row(scan, ns, tm, s_start, pressure_fast(st1[2], st1[8], s_start, prm, geo) if not found else -1.0, st1)
+    return t_tau, s_tau, ns + 1
+
+
+@kernel
+def _scan_row(scan, k, theta, s_co, p, st):
+    scan[k, 0] = theta
+    scan[k, 1] = s_co
+    scan[k, 2] = p
+    scan[k, 3] = st[6]
+    scan[k, 4] = st[7]
+    scan[k, 5] = st[0]
+    scan[k, 6] = st[8]
+    scan[k, 7] = st[10]
+
+
+@kernel
+def grip_residual(p, sin_delta, prm):
+    """Eq. 24's condition at the tread's centre, sin(delta) sqrt(1 + mu(p_n)^2) - 1: where it turns negative
+    b_mu of Eq. 45 falls to 0 like a square root, a breakpoint of the integrands."""
+    mu = friction_coefficient_at(p * sin_delta, prm[P_AMU], prm[P_BMU])
+    return sin_delta * math.sqrt(1.0 + mu * mu) - 1.0
+
+
+@kernel
+def grip_residual_at(theta, s_co, t_tau, p_tau, slip, prm, geo):
+    """grip_residual at theta for compressed length s_co (p held at p_tau from theta_tau on)."""
+    st = fast_state(theta, slip, prm, geo)
+    p = p_tau if theta >= t_tau else pressure_fast(st[2], st[8], s_co, prm, geo)
+    return grip_residual(p, st[6], prm)
+
+
+@kernel
+def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
+    """From the scan rows of shear_limit_angle: the delta = pi/2 crossings (Eq. 47's 2 pi region) into cr, and
+    into ws the switches of Eq. 48's max() and the roots of grip_residual (b_mu reaching 0); returns their
+    counts (nc, nw)."""
+    nc = 0
+    nw = 0
+    fa = 0.0
+    ga = 0.0
+    for k in range(ns):
+        th = scan[k, 0]
+        p = scan[k, 2] if (th < t_tau and scan[k, 2] >= 0.0) else p_tau
+        b_com, b_2pi = width_parts(th, scan[k, 7], p, scan[k, 3], scan[k, 4], scan[k, 5], scan[k, 6], prm, geo)
+        fb = b_com - b_2pi
+        gb = grip_residual(p, scan[k, 3], prm)
+        if k > 0:
+            a = scan[k - 1, 0]
+            # (not in the first interval: at theta_cs itself the residual is 0 by Eq. 26, with mu = mu_p0)
+            if k > 1 and (ga < 0.0) != (gb < 0.0) and nw < ws.shape[0]:
+                s_a = scan[k - 1, 1]
+                fs = falsi_start(a, th, ga, gb)
+                x = th
+                for _ in range(60):
+                    x = falsi_point(fs)
+                    if fs[1] - fs[0] < WIDTH_TOL:  # a square-root onset misplaced by 1e-7 rad costs ~1e-11
+                        break
+                    gx_ = grip_residual_at(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip,
+                                           prm, geo)
+                    if gx_ == 0.0:
+                        break
+                    falsi_update(fs, x, gx_)
+                ws[nw] = x
+                nw += 1
+            if (scan[k - 1, 4] > 0.0) != (scan[k, 4] > 0.0) and nc < cr.shape[0]:
+                da = math.atan2(scan[k - 1, 3], scan[k - 1, 4]) - HALF_PI
+                db = math.atan2(scan[k, 3], scan[k, 4]) - HALF_PI
+                cr[nc] = refine_angle(1, a, th, da, db, slip, prm, geo, KINK_TOL)
+                nc += 1
+            if (fa < 0.0) != (fb < 0.0) and nw < ws.shape[0]:
+                ws[nw] = refine_width_switch(a, th, fa, fb, scan[k - 1, 1], t_tau, p_tau, slip, prm, geo)
+                nw += 1
+        fa = fb
+        ga = gb
+    return nc, nw
 
 
 @kernel
@@ -415,8 +508,27 @@ def width_switch_residual(theta, s_co, t_tau, p_tau, slip, prm, geo):
 
 
 @kernel
+def refine_width_switch(a, b, fa, fb, s_a, t_tau, p_tau, slip, prm, geo):
+    """The switch of Eq. 48's max() in [a, b] (fa, fb of opposite sign; s_co(a) = s_a), Illinois, rad."""
+    fs = falsi_start(a, b, fa, fb)
+    x = b
+    for _ in range(60):
+        x = falsi_point(fs)
+        if fs[1] - fs[0] < WIDTH_TOL:
+            break
+        fx = width_switch_residual(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip, prm, geo)
+        if abs(fx) < 1e-13:
+            break
+        falsi_update(fs, x, fx)
+    return x
+
+
+@kernel
 def width_switches(t_cs, t_tau, p_tau, slip, prm, geo, out):
-    """Angles in (t_cs, theta_max) where the compressive width switches between b_co_mu and b_2pi; their count."""
+    """Angles in (t_cs, theta_max) where the compressive width switches between b_co_mu and b_2pi; their count.
+
+    An independent uniform scan (N_SCAN_WIDTH intervals); the kernel uses scan_switches, this gives the
+    adaptive reference of bench.py its breakpoints."""
     tm = geo[1]
     n = 0
     h = (tm - t_cs) / N_SCAN_WIDTH
@@ -428,18 +540,7 @@ def width_switches(t_cs, t_tau, p_tau, slip, prm, geo, out):
         s_b = s_a + arc_length(a, b, slip, prm, geo, RX, RW)
         fb = width_switch_residual(b, s_b, t_tau, p_tau, slip, prm, geo)
         if (fa < 0.0) != (fb < 0.0) and n < out.shape[0]:
-            fs = falsi_start(a, b, fa, fb)
-            x = b
-            for _ in range(60):
-                x = falsi_point(fs)
-                if fs[1] - fs[0] < WIDTH_TOL:
-                    break
-                fx = width_switch_residual(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau,
-                                           slip, prm, geo)
-                if abs(fx) < 1e-13:
-                    break
-                falsi_update(fs, x, fx)
-            out[n] = x
+            out[n] = refine_width_switch(a, b, fa, fb, s_a, t_tau, p_tau, slip, prm, geo)
             n += 1
         a = b
         s_a = s_b
@@ -523,13 +624,14 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
 
     # --- compression region (Eq. 27-48, 55-57 / 62-64) ---
     if t_cs < tm:
-        t_tau, s_tau = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW)
+        scan = np.empty((N_DETECT * DX.shape[0] + 2, 8))
+        t_tau, s_tau, ns = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         out[O_THTAU] = t_tau
         out[O_SCOTAU] = s_tau
         p_tau = pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0] if t_tau < tm else 0.0
         out[O_PTAU] = p_tau
         # breakpoints
-        bp = np.empty(16)
+        bp = np.empty(4 + 2 * MAX_SWITCHES)
         nb = 0
         bp[nb] = t_cs
         nb += 1
@@ -542,13 +644,12 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
             if TWO_PI > t_cs and TWO_PI < tm:
                 bp[nb] = TWO_PI
                 nb += 1
-            cr = np.empty(3)
-            nc = delta_crossings(t_cs, tm, slip, prm, geo, cr)
+            cr = np.empty(MAX_SWITCHES)
+            ws = np.empty(MAX_SWITCHES)
+            nc, nw = scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws)
             for k in range(nc):
                 bp[nb] = cr[k]
                 nb += 1
-            ws = np.empty(4)
-            nw = width_switches(t_cs, t_tau, p_tau, slip, prm, geo, ws)
             for k in range(nw):
                 bp[nb] = ws[k]
                 nb += 1
