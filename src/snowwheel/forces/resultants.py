@@ -316,6 +316,7 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
     Returns (theta_tau, s_co(theta_tau), n): the n scan rows (theta, s_co, p, sin delta, cos delta, r_R, z_iR,
     cos theta) of theta_cs, the 8-point nodes of N_DETECT panels over [theta_cs, theta_max] and theta_max,
     with p = -1 from theta_tau on (held at p(theta_tau)); scan_switches finds the width switches from them.
+    On later passes (constant width b_coc) the scan stops at theta_tau's panel.
     """
     tm = geo[1]
     gx = DX  # the 8-point detection rule
@@ -334,10 +335,13 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
     prev_s = s_start
     prev_g = 0.0
     have_prev = False
+    full = prm[P_FIRST] > 0.5  # only the first pass's width switches need the rows past theta_tau
     st0 = fast_state(theta_cs, slip, prm, geo)
     _scan_row(scan, 0, theta_cs, s_start, pressure_fast(st0[2], st0[8], s_start, prm, geo), st0)
     ns = 1
     for k in range(N_DETECT):
+        if found and not full:
+            return t_tau, s_tau, ns
         a = theta_cs + k * h
         hw = 0.5 * h
         mid = a + hw
@@ -421,6 +425,22 @@ def grip_residual_at(theta, s_co, t_tau, p_tau, slip, prm, geo):
 
 
 @kernel
+def refine_grip_root(a, b, ga, gb, s_a, t_tau, p_tau, slip, prm, geo):
+    """The root of grip_residual in [a, b] (ga, gb of opposite sign; s_co(a) = s_a), Illinois, rad."""
+    fs = falsi_start(a, b, ga, gb)
+    x = b
+    for _ in range(60):
+        x = falsi_point(fs)
+        if fs[1] - fs[0] < WIDTH_TOL:  # a square-root onset misplaced by 1e-7 rad costs ~1e-11
+            break
+        gx = grip_residual_at(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip, prm, geo)
+        if gx == 0.0:
+            break
+        falsi_update(fs, x, gx)
+    return x
+
+
+@kernel
 def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
     """From the scan rows of shear_limit_angle: the delta = pi/2 crossings (Eq. 47's 2 pi region) into cr, and
     into ws the switches of Eq. 48's max() and the roots of grip_residual (b_mu reaching 0); returns their
@@ -439,19 +459,7 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
             a = scan[k - 1, 0]
             # (not in the first interval: at theta_cs itself the residual is 0 by Eq. 26, with mu = mu_p0)
             if k > 1 and (ga < 0.0) != (gb < 0.0) and nw < ws.shape[0]:
-                s_a = scan[k - 1, 1]
-                fs = falsi_start(a, th, ga, gb)
-                x = th
-                for _ in range(60):
-                    x = falsi_point(fs)
-                    if fs[1] - fs[0] < WIDTH_TOL:  # a square-root onset misplaced by 1e-7 rad costs ~1e-11
-                        break
-                    gx_ = grip_residual_at(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip,
-                                           prm, geo)
-                    if gx_ == 0.0:
-                        break
-                    falsi_update(fs, x, gx_)
-                ws[nw] = x
+                ws[nw] = refine_grip_root(a, th, ga, gb, scan[k - 1, 1], t_tau, p_tau, slip, prm, geo)
                 nw += 1
             if (scan[k - 1, 4] > 0.0) != (scan[k, 4] > 0.0) and nc < cr.shape[0]:
                 da = math.atan2(scan[k - 1, 3], scan[k - 1, 4]) - HALF_PI
