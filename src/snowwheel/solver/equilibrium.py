@@ -277,10 +277,10 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     state[2] = 0.0
     ctx = (prm, table, gx, gw, gq, out, counter, state, diag)
     zmax = max_sinkage(prm)
+    # the fast path reads ``state`` (the slip of quick_residual) but never changes it: robust_solve starts clean
     if 0.0 < z_guess < zmax and newton_solve(z_guess, slip_guess, zmax, ctx, rtol, result):
         result[3] = counter[0]
         return
-    state[0] = slip_guess
     z0 = start_sinkage(zmax, ctx)
     if z0 > 0.0 and newton_solve(z0, slip_guess, zmax, ctx, rtol, result):
         result[3] = counter[0]
@@ -288,9 +288,6 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     if z0 < 0.0 and deepest_settles(zmax, slip_guess, ctx, rtol, result):
         result[3] = counter[0]
         return
-    state[0] = slip_guess
-    state[1] = rtol
-    state[2] = 0.0
     robust_solve(ctx, rtol, slip_guess, z_guess, result)
 
 
@@ -582,10 +579,6 @@ def refine_sinkage(ctx, z_lo, f_lo, z_hi, f_hi, slip_hi, rtol, result, diag):
     load = prm[P_LOAD]
     state[0] = slip_hi
     state[1] = rtol
-    diag[4] = z_lo
-    diag[5] = f_lo
-    diag[6] = z_hi
-    diag[7] = f_hi
     bs = np.empty(11)
     brent_start(bs, z_lo, z_hi, f_lo, f_hi, 1e-15, rtol * load)
     for _ in range(MAX_BRENT):
