@@ -64,3 +64,64 @@ def test_closed_form_friction_width_equals_eq_24_25_45(mu):
         for a, b in ((0.06, 0.035), (0.07, 0.02)):
             assert friction_width_closed(math.sin(delta), mu, a, b) == pytest.approx(
                 friction_width(delta, mu, a, b), rel=1e-12, abs=1e-15)
+
+
+def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
+    """hermite_arc (the refinements' s_co) against the 4-point arc length, between the nodes of the scan:
+    within 1e-5 of the whole arc (the worst is near the cycloid's slowest point close to theta_max, where
+    ds/dtheta has a sharp minimum; a width switch misplaced by the ~1e-5 rad this allows costs ~1e-10)."""
+    rng = np.random.default_rng(13)
+    worst = 0.0
+    for _ in range(40):
+        prm, geo, slip = _case(rng, True)
+        nodes = np.linspace(geo[0], geo[1], 6 * 8 + 1)  # about the spacing of the scan's 8-point panels
+        s_total = RS.arc_length(geo[0], geo[1], slip, prm, geo, RS.RX, RS.RW)
+        for a, b in zip(nodes[:-1], nodes[1:]):
+            s_b = RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW)
+            # the speeds just inside the contact circle, as the scan's end rows take them
+            v_a = RS.fast_state(a + RS.ANGLE_TOL, slip, prm, geo)[1]
+            v_b = RS.fast_state(b - RS.ANGLE_TOL, slip, prm, geo)[1]
+            for x in (a + 0.3 * (b - a), a + 0.7 * (b - a)):
+                want = RS.arc_length(a, x, slip, prm, geo, RS.RX, RS.RW)
+                worst = max(worst, abs(RS.hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
+    assert worst < 1e-5, worst
+
+
+def _arc(t0, t1, slip, prm, geo, n=64):
+    """s_co gained from t0 to t1 by the 4-point rule on n panels (converged to ~1e-14), m."""
+    edges = np.linspace(t0, t1, n + 1)
+    return sum(RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW) for a, b in zip(edges[:-1], edges[1:]))
+
+
+def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
+    """refine_shear_limit searches with hermite_arc, then polishes with the exact arc length from the scan
+    node before it: Eq. 44's residual with that s_co changes sign within 10 KINK_TOL of theta_tau. (The
+    scan's own s_co, from 8-point panels, is within ~4e-5 of the converged arc length: docs/model.md.)"""
+    rng = np.random.default_rng(17)
+    checked = 0
+    for _ in range(60):
+        snow = sw.snow_types[f"M{rng.integers(1, 7)}"]
+        depth = rng.uniform(0.03, 0.3)
+        prm, table = pack_parameters(snow=snow, tyre=sw.tyres["trelleborg-4.00-8"], load=1300.0, speed=0.42,
+                                     depth=depth, carried_compression=0.0, first_pass=True)
+        geo = np.empty(L.N_GEO)
+        assert RS.contact_geometry(entry_from_sinkage(rng.uniform(0.3, 1.0) * min(depth, prm[L.P_RD]), prm),
+                                   prm, geo)
+        slip = rng.uniform(-0.1, 0.0)
+        t_cs = RS.compression_start_angle(slip, prm, geo)
+        if not t_cs < geo[1]:
+            continue
+        scan = np.empty((RS.N_DETECT * RS.DX.shape[0] + 2, RS.N_SCAN_COLUMNS))
+        t_tau, s_tau, _ = RS.shear_limit_angle(t_cs, slip, prm, geo, table, RS.RX, RS.RW, scan)
+        if not t_cs < t_tau < geo[1]:
+            continue
+        offset = s_tau - _arc(t_cs, t_tau, slip, prm, geo)  # the scan's error in s_co there
+        assert abs(offset) < 1e-4 * s_tau
+
+        def g(x):
+            p, sd, cd = RS.pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
+            return RS.shear_residual_fast(p, sd, cd, table)
+        h = 10 * RS.KINK_TOL
+        assert g(t_tau - h) > 0.0 >= g(t_tau + h), (snow.name, depth, slip, t_tau)
+        checked += 1
+    assert checked >= 30

@@ -38,8 +38,10 @@ N_SCAN_WIDTH = 12  # scan points for the width switches (isolated kinks)
 ANGLE_TOL = 1e-13  # rad, bracket width at which theta_cs stops (it is reported)
 WIDTH_TOL = 1e-7   # rad, for the width switches: a kink misplaced by 1e-7 rad costs ~1e-14
 KINK_TOL = 1e-9    # rad, for breakpoints of the quadrature: a kink misplaced by 1e-9 rad costs ~1e-18
+HERMITE_SHIFT = 1e-6  # rad, bound on the shift of a root located with hermite_arc (measured: < 2e-7)
 N_DETECT = 6       # panels over [theta_cs, theta_max] for locating theta_tau (and scanning the width switches)
 MAX_SWITCHES = 8   # delta = pi/2 crossings, and width switches with b_mu roots, kept per evaluation
+N_SCAN_COLUMNS = 9  # theta, s_co, p, sin delta, cos delta, r_R, z_iR, cos theta, ds/dtheta
 # 4-point rule for arc lengths inside one node interval while refining roots (the speed is smooth there)
 _RX, _RW = np.polynomial.legendre.leggauss(4)
 RX = _RX.astype(np.float64)
@@ -310,12 +312,25 @@ def arc_length(t0, t1, slip, prm, geo, gx, gw):
 
 
 @kernel
+def hermite_arc(x, a, b, s_a, s_b, v_a, v_b):
+    """s_co at x in [a, b] from s_co and ds/dtheta at a and b (cubic Hermite; ~1e-8 relative between scan
+    nodes), m: the refinements only locate roots with it, the quadrature integrates the speed itself."""
+    h = b - a
+    t = (x - a) / h
+    t2 = t * t
+    t3 = t2 * t
+    return ((2.0 * t3 - 3.0 * t2 + 1.0) * s_a + (t3 - 2.0 * t2 + t) * h * v_a + (3.0 * t2 - 2.0 * t3) * s_b
+            + (t3 - t2) * h * v_b)
+
+
+@kernel
 def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
     """theta_tau of Eq. 44 and s_co there: the first failure after the pressure has built up (docs/model.md C3).
 
     Returns (theta_tau, s_co(theta_tau), n): the n scan rows (theta, s_co, p, sin delta, cos delta, r_R, z_iR,
-    cos theta) of theta_cs, the 8-point nodes of N_DETECT panels over [theta_cs, theta_max] and theta_max,
-    with p = -1 from theta_tau on (held at p(theta_tau)); scan_switches finds the width switches from them.
+    cos theta, ds/dtheta) of theta_cs, the 8-point nodes of N_DETECT panels over [theta_cs, theta_max] and
+    theta_max, with p = -1 from theta_tau on (held at p(theta_tau)) and s_co up to the first node past
+    theta_tau; scan_switches finds the width switches from them.
     On later passes (constant width b_coc) the scan stops at theta_tau's panel.
     """
     tm = geo[1]
@@ -336,7 +351,8 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
     prev_g = 0.0
     have_prev = False
     full = prm[P_FIRST] > 0.5  # only the first pass's width switches need the rows past theta_tau
-    st0 = fast_state(theta_cs, slip, prm, geo)
+    # the end rows take the state just inside the contact circle (at its ends r_R has a kink, Eq. 9)
+    st0 = fast_state(max(theta_cs, geo[0] + ANGLE_TOL), slip, prm, geo)
     _scan_row(scan, 0, theta_cs, s_start, pressure_fast(st0[2], st0[8], s_start, prm, geo), st0)
     ns = 1
     for k in range(N_DETECT):
@@ -363,20 +379,12 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
                 built = True
             elif built and have_prev and prev_g > 0.0:
                 # refine between prev_t (g > 0) and t (g <= 0) by the Illinois regula falsi
-                fs = falsi_start(prev_t, t, prev_g, g)
-                root = t
-                for _ in range(50):
-                    root = falsi_point(fs)
-                    s_r = prev_s + arc_length(prev_t, root, slip, prm, geo, rx, rw)
-                    pr, sdr, cdr = pressure_fast_at(root, s_r, slip, prm, geo)
-                    gr = shear_residual_fast(pr, sdr, cdr, table)
-                    if fs[1] - fs[0] < KINK_TOL or abs(gr) < 1e-9:
-                        break
-                    falsi_update(fs, root, gr)
-                t_tau = root
-                s_tau = prev_s + arc_length(prev_t, root, slip, prm, geo, rx, rw)
+                t_tau = refine_shear_limit(prev_t, t, prev_g, g, prev_s, s, scan[ns + j - 1, 8], spd[j], slip, prm,
+                                           geo, table, rx, rw)
+                s_tau = prev_s + arc_length(prev_t, t_tau, slip, prm, geo, rx, rw)
                 found = True
-                if t >= t_tau:  # this node is already past theta_tau
+                if t >= t_tau:  # this node is already past theta_tau (its s_co is kept for scan_switches)
+                    scan[ns + j, 1] = s
                     break
             scan[ns + j, 1] = s
             scan[ns + j, 2] = p
@@ -391,9 +399,67 @@ def shear_limit_angle(theta_cs, slip, prm, geo, table, rx, rw, scan):
         s_start += hw * w
     if not found:
         s_tau = s_start
-    st1 = fast_state(tm, slip, prm, geo)
+    st1 = fast_state(tm - ANGLE_TOL, slip, prm, geo)
     _scan_row(scan, ns, tm, s_start, pressure_fast(st1[2], st1[8], s_start, prm, geo) if not found else -1.0, st1)
     return t_tau, s_tau, ns + 1
+
+
+@kernel
+def refine_shear_limit(a, b, ga, gb, s_a, s_b, v_a, v_b, slip, prm, geo, table, rx, rw):
+    """theta_tau (Eq. 44) between scan nodes a and b (residual ga > 0 >= gb, s_co and ds/dtheta at both), rad.
+
+    p(theta_tau) is held beyond it, so theta_tau must be exact (KINK_TOL), not only a kink's place: the
+    Illinois regula falsi on the residual with s_co from hermite_arc (cheap, within ~1e-7 rad), then again
+    with the exact arc length inside +-HERMITE_SHIFT of that (the whole [a, b] if the sign change is not
+    there). The residual jumps where tau_max is piecewise (Table 10); the root is then the jump.
+    """
+    nodes = np.empty(6)
+    nodes[0] = a
+    nodes[1] = b
+    nodes[2] = s_a
+    nodes[3] = s_b
+    nodes[4] = v_a
+    nodes[5] = v_b
+    x = scan_shear_root(a, b, ga, gb, nodes, True, 0.1 * HERMITE_SHIFT, slip, prm, geo, table, rx, rw)
+    lo = max(a, x - HERMITE_SHIFT)
+    hi = min(b, x + HERMITE_SHIFT)
+    g_lo = ga if lo == a else scan_shear_residual(lo, nodes, False, slip, prm, geo, table, rx, rw)
+    g_hi = gb if hi == b else scan_shear_residual(hi, nodes, False, slip, prm, geo, table, rx, rw)
+    if not (g_lo > 0.0 and g_hi <= 0.0):
+        lo = a
+        hi = b
+        g_lo = ga
+        g_hi = gb
+    return scan_shear_root(lo, hi, g_lo, g_hi, nodes, False, KINK_TOL, slip, prm, geo, table, rx, rw)
+
+
+@kernel
+def scan_shear_residual(x, nodes, cheap, slip, prm, geo, table, rx, rw):
+    """Eq. 44's residual at x between the scan nodes (a, b, s_co(a), s_co(b), ds/dtheta at a and b): s_co by
+    hermite_arc (``cheap``) or by the 4-point arc length from a, Pa."""
+    a = nodes[0]
+    if cheap:
+        s_x = hermite_arc(x, a, nodes[1], nodes[2], nodes[3], nodes[4], nodes[5])
+    else:
+        s_x = nodes[2] + arc_length(a, x, slip, prm, geo, rx, rw)
+    pr, sdr, cdr = pressure_fast_at(x, s_x, slip, prm, geo)
+    return shear_residual_fast(pr, sdr, cdr, table)
+
+
+@kernel
+def scan_shear_root(lo, hi, g_lo, g_hi, nodes, cheap, tol, slip, prm, geo, table, rx, rw):
+    """The root of scan_shear_residual in [lo, hi] (signs differ) by the Illinois regula falsi, rad: to tol,
+    the bracket's width or the distance to the root that the bracket's secant estimates."""
+    fs = falsi_start(lo, hi, g_lo, g_hi)
+    x = hi
+    for _ in range(60):
+        x = falsi_point(fs)
+        g = scan_shear_residual(x, nodes, cheap, slip, prm, geo, table, rx, rw)
+        width = fs[1] - fs[0]
+        if width < tol or abs(g) * width < tol * abs(fs[3] - fs[2]) or g == 0.0:
+            break
+        falsi_update(fs, x, g)
+    return x
 
 
 @kernel
@@ -406,6 +472,7 @@ def _scan_row(scan, k, theta, s_co, p, st):
     scan[k, 5] = st[0]
     scan[k, 6] = st[8]
     scan[k, 7] = st[10]
+    scan[k, 8] = st[1]
 
 
 @kernel
@@ -425,15 +492,17 @@ def grip_residual_at(theta, s_co, t_tau, p_tau, slip, prm, geo):
 
 
 @kernel
-def refine_grip_root(a, b, ga, gb, s_a, t_tau, p_tau, slip, prm, geo):
-    """The root of grip_residual in [a, b] (ga, gb of opposite sign; s_co(a) = s_a), Illinois, rad."""
+def refine_grip_root(a, b, ga, gb, arc, t_tau, p_tau, slip, prm, geo):
+    """The root of grip_residual in [a, b] (ga, gb of opposite sign; arc = s_co and ds/dtheta at a and b for
+    hermite_arc), Illinois, rad."""
     fs = falsi_start(a, b, ga, gb)
     x = b
     for _ in range(60):
         x = falsi_point(fs)
         if fs[1] - fs[0] < WIDTH_TOL:  # a square-root onset misplaced by 1e-7 rad costs ~1e-11
             break
-        gx = grip_residual_at(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip, prm, geo)
+        s_x = hermite_arc(x, a, b, arc[0], arc[1], arc[2], arc[3])
+        gx = grip_residual_at(x, s_x, t_tau, p_tau, slip, prm, geo)
         if gx == 0.0:
             break
         falsi_update(fs, x, gx)
@@ -449,6 +518,7 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
     nw = 0
     fa = 0.0
     ga = 0.0
+    arc = np.empty(4)
     for k in range(ns):
         th = scan[k, 0]
         p = scan[k, 2] if (th < t_tau and scan[k, 2] >= 0.0) else p_tau
@@ -457,9 +527,13 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
         gb = grip_residual(p, scan[k, 3], prm)
         if k > 0:
             a = scan[k - 1, 0]
+            arc[0] = scan[k - 1, 1]
+            arc[1] = scan[k, 1]
+            arc[2] = scan[k - 1, 8]
+            arc[3] = scan[k, 8]
             # (not in the first interval: at theta_cs itself the residual is 0 by Eq. 26, with mu = mu_p0)
             if k > 1 and (ga < 0.0) != (gb < 0.0) and nw < ws.shape[0]:
-                ws[nw] = refine_grip_root(a, th, ga, gb, scan[k - 1, 1], t_tau, p_tau, slip, prm, geo)
+                ws[nw] = refine_grip_root(a, th, ga, gb, arc, t_tau, p_tau, slip, prm, geo)
                 nw += 1
             if (scan[k - 1, 4] > 0.0) != (scan[k, 4] > 0.0) and nc < cr.shape[0]:
                 da = math.atan2(scan[k - 1, 3], scan[k - 1, 4]) - HALF_PI
@@ -467,7 +541,7 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
                 cr[nc] = refine_angle(1, a, th, da, db, slip, prm, geo, KINK_TOL)
                 nc += 1
             if (fa < 0.0) != (fb < 0.0) and nw < ws.shape[0]:
-                ws[nw] = refine_width_switch(a, th, fa, fb, scan[k - 1, 1], t_tau, p_tau, slip, prm, geo)
+                ws[nw] = refine_width_switch(a, th, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
                 nw += 1
         fa = fb
         ga = gb
@@ -516,15 +590,17 @@ def width_switch_residual(theta, s_co, t_tau, p_tau, slip, prm, geo):
 
 
 @kernel
-def refine_width_switch(a, b, fa, fb, s_a, t_tau, p_tau, slip, prm, geo):
-    """The switch of Eq. 48's max() in [a, b] (fa, fb of opposite sign; s_co(a) = s_a), Illinois, rad."""
+def refine_width_switch(a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
+    """The switch of Eq. 48's max() in [a, b] (fa, fb of opposite sign; arc as for refine_grip_root),
+    Illinois, rad."""
     fs = falsi_start(a, b, fa, fb)
     x = b
     for _ in range(60):
         x = falsi_point(fs)
         if fs[1] - fs[0] < WIDTH_TOL:
             break
-        fx = width_switch_residual(x, s_a + arc_length(a, x, slip, prm, geo, RX, RW), t_tau, p_tau, slip, prm, geo)
+        s_x = hermite_arc(x, a, b, arc[0], arc[1], arc[2], arc[3])
+        fx = width_switch_residual(x, s_x, t_tau, p_tau, slip, prm, geo)
         if abs(fx) < 1e-13:
             break
         falsi_update(fs, x, fx)
@@ -541,17 +617,21 @@ def width_switches(t_cs, t_tau, p_tau, slip, prm, geo, out):
     n = 0
     h = (tm - t_cs) / N_SCAN_WIDTH
     a = t_cs
-    s_a = prm[P_SCOP]
-    fa = width_switch_residual(a, s_a, t_tau, p_tau, slip, prm, geo)
+    arc = np.empty(4)
+    arc[1] = prm[P_SCOP]
+    arc[3] = fast_state(a, slip, prm, geo)[1]
+    fa = width_switch_residual(a, arc[1], t_tau, p_tau, slip, prm, geo)
     for k in range(1, N_SCAN_WIDTH + 1):
         b = t_cs + k * h
-        s_b = s_a + arc_length(a, b, slip, prm, geo, RX, RW)
-        fb = width_switch_residual(b, s_b, t_tau, p_tau, slip, prm, geo)
+        arc[0] = arc[1]
+        arc[2] = arc[3]
+        arc[1] = arc[0] + arc_length(a, b, slip, prm, geo, RX, RW)
+        arc[3] = fast_state(b, slip, prm, geo)[1]
+        fb = width_switch_residual(b, arc[1], t_tau, p_tau, slip, prm, geo)
         if (fa < 0.0) != (fb < 0.0) and n < out.shape[0]:
-            out[n] = refine_width_switch(a, b, fa, fb, s_a, t_tau, p_tau, slip, prm, geo)
+            out[n] = refine_width_switch(a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
             n += 1
         a = b
-        s_a = s_b
         fa = fb
     return n
 
@@ -632,7 +712,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
 
     # --- compression region (Eq. 27-48, 55-57 / 62-64) ---
     if t_cs < tm:
-        scan = np.empty((N_DETECT * DX.shape[0] + 2, 8))
+        scan = np.empty((N_DETECT * DX.shape[0] + 2, N_SCAN_COLUMNS))
         t_tau, s_tau, ns = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         out[O_THTAU] = t_tau
         out[O_SCOTAU] = s_tau
