@@ -19,6 +19,7 @@ from ..tyre.tyre import Tyre, resolve_tyre
 MAX_PASSES = 100
 FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
 PREDICT_SLIP_TREND = 0.6  # share of the last slip change expected again on the next pass
+SECOND_SLIP_RATIO = 0.7  # second pass's slip over the first's, to start its solve (0.70 +- 0.30 on a 72-case grid)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -328,7 +329,7 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
             raise
         out.append(res)
         state = res.next_state()
-        slip = res.slip
+        slip = SECOND_SLIP_RATIO * res.slip if k == 0 else res.slip
     return PassesResult(snow=snow, tyre=tyre, load=load, depth=depth, speed=speed, passes=tuple(out),
                         options=options)
 

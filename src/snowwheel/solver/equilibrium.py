@@ -46,8 +46,11 @@ SLIP_JUMP_WIDTH = 1e-12
 JUMP_SLOPE = 1e3
 SLIP_JUMP_SLOPE = 1e4
 JUMP_MARGIN = 100.0
-START_ITERATIONS = 8    # regula falsi steps of the Newton start in sinkage
+START_ITERATIONS = 8    # secant steps of the Newton start in sinkage ...
 START_MARGIN = 0.02     # ... to this share of W
+START_POWER = 4.0       # F_z ~ z^START_POWER for the start's first step, and wherever a secant's power ...
+START_POWER_MIN = 0.2   # ... falls outside (START_POWER_MIN, START_POWER_MAX)
+START_POWER_MAX = 20.0
 DEEP_START = 0.97       # Newton start (share of the deepest sinkage) where that only just fails the load ...
 DEEP_MARGIN = 0.2       # ... by less than this share of W
 NEWTON_ITERATIONS = 16
@@ -277,12 +280,14 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     state[2] = 0.0
     ctx = (prm, table, gx, gw, gq, out, counter, state, diag)
     zmax = max_sinkage(prm)
-    # the fast path reads ``state`` (the slip of quick_residual) but never changes it: robust_solve starts clean
     if 0.0 < z_guess < zmax and newton_solve(z_guess, slip_guess, zmax, ctx, rtol, result):
         result[3] = counter[0]
         return
-    z0 = start_sinkage(zmax, ctx)
-    if z0 > 0.0 and newton_solve(z0, slip_guess, zmax, ctx, rtol, result):
+    f = np.empty(2)
+    jac = np.empty((2, 2))
+    z0 = start_sinkage(zmax, slip_guess, ctx, f, jac)
+    if z0 > 0.0 and slip_column(z0, slip_guess, f, ctx, jac) and newton_iterate(
+            z0, slip_guess, f, jac, False, zmax, ctx, rtol, result):
         result[3] = counter[0]
         return
     if z0 < 0.0 and deepest_settles(zmax, slip_guess, ctx, rtol, result):
@@ -292,39 +297,66 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
 
 
 @kernel
-def start_sinkage(zmax, ctx):
-    """A start for Newton without a guess: F_z(z) = W at the guessed slip, to 2 % of W (about 5 evaluations);
-    -1 where the deepest sinkage is far from carrying the load (ground or too deep), 0 where even the
-    shallowest one tried (5e-14 of it) carries it.
+def start_sinkage(zmax, slip, ctx, f, jac):
+    """A start for Newton without a guess: F_z(z) = W at the guessed slip to START_MARGIN of W, from z_max
+    down by inverse interpolation of log z against log F_z (F_z grows like a power of z, 1.5-5 on the grids
+    measured: 3-5 evaluations). Returns z; where z > 0 the scaled residuals there are in f, ``out`` is there and jac[:, 0]
+    holds the z column of the Jacobian (the local power law for F_z, the last secant for T).
+    -1 where the deepest sinkage is far from carrying the load (ground or too deep), DEEP_START z_max where
+    it only just fails (at another slip it may carry it; f and jac are not set then), 0 where it finds none.
     """
-    load = ctx[0][P_LOAD]
-    f_hi = quick_residual(zmax, ctx)
-    if not f_hi > 0.0:
-        # at another slip the deepest sinkage may still carry the load: a close call starts Newton near it
-        return DEEP_START * zmax if f_hi > -DEEP_MARGIN * load else -1.0
-    z_hi = zmax
-    z_lo = SHALLOW_FRACTION * zmax
-    f_lo = quick_residual(z_lo, ctx)
-    for _ in range(SINKAGE_STEPS):
-        if f_lo < 0.0:
-            break
-        z_hi = z_lo
-        f_hi = f_lo
-        z_lo *= 0.1
-        f_lo = quick_residual(z_lo, ctx)
-    if not f_lo < 0.0:
+    if not scaled_residuals(zmax, slip, ctx, f):
         return 0.0
-    st = falsi_start(z_lo, z_hi, f_lo, f_hi)
-    z = z_hi
-    for _ in range(START_ITERATIONS):
-        z = falsi_point(st)
-        f = quick_residual(z, ctx)
-        if not math.isfinite(f):
+    if not f[0] > 0.0:
+        if not f[0] > -DEEP_MARGIN:
+            return -1.0
+        # at another slip the deepest sinkage may still carry the load: a close call starts Newton near it
+        z = DEEP_START * zmax
+        if not z_column(z, slip, f, zmax, ctx, jac):
             return 0.0
-        if abs(f) < START_MARGIN * load:
-            break
-        falsi_update(st, z, f)
-    return z
+        return z
+    z_lo = 0.0  # F_z < W below z_lo ... (0: none seen yet)
+    z_hi = zmax  # ... F_z > W from z_hi on
+    # the last three points in log z (x) and log(F_z / W) (y): the newest is x1, y1
+    x0 = math.log(zmax)
+    y0 = math.log1p(f[0])
+    t0 = f[1]
+    xp = 0.0
+    yp = 0.0
+    z1 = zmax * math.exp(-y0 / START_POWER)
+    for k in range(START_ITERATIONS):
+        if not scaled_residuals(z1, slip, ctx, f):
+            return 0.0
+        x1 = math.log(z1)
+        y1 = math.log1p(f[0]) if f[0] > -1.0 else -math.inf
+        power = (y1 - y0) / (x1 - x0) if x1 != x0 else START_POWER
+        if not START_POWER_MIN < power < START_POWER_MAX:
+            power = START_POWER
+        if abs(f[0]) < START_MARGIN:
+            jac[0, 0] = power * (1.0 + f[0]) / z1
+            jac[1, 0] = (f[1] - t0) / (z1 - math.exp(x0))
+            return z1
+        if f[0] < 0.0:
+            z_lo = max(z_lo, z1)
+        else:
+            z_hi = min(z_hi, z1)
+        zn = 0.0
+        if math.isfinite(y1):
+            if k > 0 and y1 != y0 and y1 != yp and y0 != yp:
+                # inverse quadratic interpolation of x(y) at y = 0 (F_z = W): log F_z is convex in log z
+                zn = math.exp(xp * y0 * y1 / ((yp - y0) * (yp - y1)) + x0 * yp * y1 / ((y0 - yp) * (y0 - y1))
+                              + x1 * yp * y0 / ((y1 - yp) * (y1 - y0)))
+            if not z_lo < zn < z_hi:
+                zn = z1 * math.exp(-y1 / power)  # the secant (power law) through the last two
+        if not z_lo < zn < z_hi:  # outside the bracket: its geometric mean (or a tenth of its top end)
+            zn = math.sqrt(z_lo * z_hi) if z_lo > 0.0 else 0.1 * z_hi
+        xp = x0
+        yp = y0
+        x0 = x1
+        y0 = y1
+        t0 = f[1]
+        z1 = zn
+    return 0.0
 
 
 @kernel
@@ -340,15 +372,31 @@ def scaled_residuals(z, slip, ctx, f):
 
 
 @kernel
-def fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
+def fd_jacobian(z, sl, f, zmax, ctx, jac):
     """Forward-difference Jacobian of the scaled residuals at (z, i) (two evaluations); False if not finite."""
+    return z_column(z, sl, f, zmax, ctx, jac) and slip_column(z, sl, f, ctx, jac)
+
+
+@kernel
+def z_column(z, sl, f, zmax, ctx, jac):
+    """Scaled residuals at (z, i) into f and the z column of the Jacobian by a forward difference (two
+    evaluations); False if not finite."""
+    fd = np.empty(2)
     hz = FD_STEP * max(z, 1e-4)
     if z + hz > zmax:
         hz = -hz
-    if not scaled_residuals(z + hz, sl, ctx, fd):
+    if not scaled_residuals(z, sl, ctx, f) or not scaled_residuals(z + hz, sl, ctx, fd):
         return False
     jac[0, 0] = (fd[0] - f[0]) / hz
     jac[1, 0] = (fd[1] - f[1]) / hz
+    return True
+
+
+@kernel
+def slip_column(z, sl, f, ctx, jac):
+    """The slip column of the Jacobian at (z, i), residuals f there, by a forward difference (one
+    evaluation); False if not finite."""
+    fd = np.empty(2)
     hs = FD_STEP if sl < 0.0 else -FD_STEP
     if not scaled_residuals(z, sl + hs, ctx, fd):
         return False
@@ -364,21 +412,24 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
     True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
     not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
     """
-    ftol = newton_tolerance(rtol)
     f = np.empty(2)
-    fn = np.empty(2)
-    fd = np.empty(2)
     jac = np.empty((2, 2))
-    z = z0
-    sl = slip0
-    if not scaled_residuals(z, sl, ctx, f):
+    if not fd_jacobian(z0, slip0, f, zmax, ctx, jac):
         return False
-    if not fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
-        return False
-    fresh = True
+    return newton_iterate(z0, slip0, f, jac, True, zmax, ctx, rtol, result)
+
+
+@kernel
+def newton_iterate(z, sl, f, jac, fresh, zmax, ctx, rtol, result):
+    """The Newton-Broyden iteration of newton_solve from (z, i) with residuals f and Jacobian jac (``fresh``:
+    jac is a forward difference there; otherwise a failed step first refreshes it)."""
+    ftol = newton_tolerance(rtol)
+    fn = np.empty(2)
+    synced = False  # whether the last evaluation (into ``out``) was at (z, sl): not after a Jacobian
     for _ in range(NEWTON_ITERATIONS):
-        # the last evaluation into ``out`` was at (z, sl) whenever this test can pass
         if abs(f[0]) <= ftol and abs(f[1]) <= ftol:
+            if not synced and not scaled_residuals(z, sl, ctx, f):
+                return False
             result[0] = z
             result[1] = sl
             result[2] = OK
@@ -413,9 +464,10 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
             if fresh:
                 return False
             # a stale Broyden Jacobian: refresh it at the current point and try again
-            if not fd_jacobian(z, sl, f, zmax, ctx, jac, fd):
+            if not fd_jacobian(z, sl, f, zmax, ctx, jac):
                 return False
             fresh = True
+            synced = False
             continue
         # Broyden's (good) update with the step taken
         sz = zn - z
@@ -429,6 +481,7 @@ def newton_solve(z0, slip0, zmax, ctx, rtol, result):
             jac[1, 0] += ys * sz / den
             jac[1, 1] += ys * ss / den
         fresh = False
+        synced = True
         z = zn
         sl = sn
         f[0] = fn[0]
