@@ -37,18 +37,24 @@ def _forces(res, k, order):
     return prm, table, out
 
 
-@pytest.mark.parametrize("name", ["M1", "M6"])
-def test_quadrature_convergence_study_sizes_the_rule(name):
-    """The default order (24 points per segment) is converged to < 1e-5 on first and later passes."""
-    res = sw.solve_passes(snow=name, depth=0.15, passes=2)
-    for k in range(2):
-        ref = _forces(res, k, 64)[2]
-        errs = []
-        for order in (8, 16, 24, 32):
-            out = _forces(res, k, order)[2]
-            errs.append(max(abs(out[i] - ref[i]) / abs(ref[i]) for i in (L.O_FZC, L.O_FYC, L.O_TC)))
-        assert errs[2] < 1e-5, (name, k, errs)
-        assert errs[3] <= errs[1] and errs[1] <= errs[0]
+def _scaled(res, k, order):
+    """(F_z / W, F_y / W, T / (W r)) at pass k's equilibrium with an ``order``-point rule."""
+    prm, _, out = _forces(res, k, order)
+    return np.array([out[L.O_FZ], out[L.O_FY], out[L.O_T] / prm[L.P_R]]) / res.load
+
+
+@pytest.mark.parametrize("name,depth", P.VALIDATION_CASES)
+def test_quadrature_convergence_study_sizes_the_rule(name, depth):
+    """24 points per segment against a 96-point reference at every equilibrium of the validation matrix:
+    later passes to 1e-8 of W (measured <= 2e-10), first passes to 5e-6 (measured <= 2.4e-6: the square-root
+    onsets of b_mu converge algebraically, docs/model.md Quadrature); the error falls with the order
+    (down to round-off, 1e-12)."""
+    res = sw.solve_passes(snow=name, depth=depth, passes=6)
+    for k in range(6):
+        ref = _scaled(res, k, 96)
+        errs = [np.abs(_scaled(res, k, order) - ref).max() for order in (8, 16, 24)]
+        assert errs[2] < (5e-6 if k == 0 else 1e-8), (name, depth, k + 1, errs)
+        assert errs[2] <= max(errs[1], 1e-12) and errs[1] <= max(errs[0], 1e-12), (name, depth, k + 1, errs)
 
 
 @pytest.mark.parametrize("name", ["M1", "M6"])
@@ -105,13 +111,14 @@ def test_ground_regime_is_reported_not_raised():
 
 
 def test_a_failing_pass_keeps_the_passes_before_it():
-    # M6, 0.12 m, 600 N, weaker snow: pass 1 solves, a later pass meets a torque discontinuity
-    snow = sw.snow_types["M6"]
-    snow = snow.replace(pressure_sinkage=snow.pressure_sinkage.scaled(0.8))
+    # M2, 0.2 m, 1300 N: passes 1 and 2 solve, on pass 3 F_z jumps by ~25 N across 2e-7 m of sinkage
+    # (theta_tau moving to another shear-failure window)
     with pytest.raises(sw.EquilibriumError) as ei:
-        sw.solve_passes(snow=snow, depth=0.12, load=600.0, passes=3)
+        sw.solve_passes(snow="M2", depth=0.2, load=1300.0, passes=3)
     assert ei.value.kind == "not_converged"
-    assert len(ei.value.partial) >= 1 and ei.value.partial[0].pass_number == 1
+    assert [p.pass_number for p in ei.value.partial] == [1, 2]
+    lo, hi = ei.value.diagnostics.residuals
+    assert lo < -1.0 and hi > 1.0  # both ends of the collapsed bracket miss the 1.3e-3 N tolerance
 
 
 def test_too_deep_raises_a_typed_error_with_diagnostics():

@@ -41,6 +41,10 @@ KINK_TOL = 1e-9    # rad, for breakpoints of the quadrature: a kink misplaced by
 HERMITE_SHIFT = 1e-6  # rad, bound on the shift of a root located with hermite_arc (measured: < 2e-7)
 N_DETECT = 6       # panels over [theta_cs, theta_max] for locating theta_tau (and scanning the width switches)
 MAX_SWITCHES = 8   # delta = pi/2 crossings, and width switches with b_mu roots, kept per evaluation
+N_FLOW_SCAN = 8    # scan intervals over the flow sector for the jumps of its shear integrands
+N_SLOW_SCAN = 16   # scan intervals for the cycloid's slowest point in the compression region
+SLOW_SHARP = 0.5   # ... which gets its own segments where its dip is narrower than this share of the region
+SLOW_SPAN = 16.0   # ... reaching this many dip half-widths either side, integrated in the sinh map
 N_SCAN_COLUMNS = 9  # theta, s_co, p, sin delta, cos delta, r_R, z_iR, cos theta, ds/dtheta
 # 4-point rule for arc lengths inside one node interval while refining roots (the speed is smooth there)
 _RX, _RW = np.polynomial.legendre.leggauss(4)
@@ -510,14 +514,16 @@ def refine_grip_root(a, b, ga, gb, arc, t_tau, p_tau, slip, prm, geo):
 
 
 @kernel
-def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
-    """From the scan rows of shear_limit_angle: the delta = pi/2 crossings (Eq. 47's 2 pi region) into cr, and
-    into ws the switches of Eq. 48's max() and the roots of grip_residual (b_mu reaching 0); returns their
-    counts (nc, nw)."""
+def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws, gr):
+    """From the scan rows of shear_limit_angle: the delta = pi/2 crossings (Eq. 47's 2 pi region) into cr, the
+    switches of Eq. 48's max() into ws and the roots of grip_residual (b_mu reaching 0) into gr; returns
+    their counts (nc, nw, ng)."""
     nc = 0
     nw = 0
+    ng = 0
     fa = 0.0
     ga = 0.0
+    la = 0.0
     arc = np.empty(4)
     for k in range(ns):
         th = scan[k, 0]
@@ -525,6 +531,7 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
         b_com, b_2pi = width_parts(th, scan[k, 7], p, scan[k, 3], scan[k, 4], scan[k, 5], scan[k, 6], prm, geo)
         fb = b_com - b_2pi
         gb = grip_residual(p, scan[k, 3], prm)
+        lb = grip_limit_residual(p, scan[k, 3], scan[k, 5], scan[k, 6], scan[k, 7], prm, geo)
         if k > 0:
             a = scan[k - 1, 0]
             arc[0] = scan[k - 1, 1]
@@ -532,20 +539,24 @@ def scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws):
             arc[2] = scan[k - 1, 8]
             arc[3] = scan[k, 8]
             # (not in the first interval: at theta_cs itself the residual is 0 by Eq. 26, with mu = mu_p0)
-            if k > 1 and (ga < 0.0) != (gb < 0.0) and nw < ws.shape[0]:
-                ws[nw] = refine_grip_root(a, th, ga, gb, arc, t_tau, p_tau, slip, prm, geo)
-                nw += 1
+            if k > 1 and (ga < 0.0) != (gb < 0.0) and ng < gr.shape[0]:
+                gr[ng] = refine_grip_root(a, th, ga, gb, arc, t_tau, p_tau, slip, prm, geo)
+                ng += 1
             if (scan[k - 1, 4] > 0.0) != (scan[k, 4] > 0.0) and nc < cr.shape[0]:
                 da = math.atan2(scan[k - 1, 3], scan[k - 1, 4]) - HALF_PI
                 db = math.atan2(scan[k, 3], scan[k, 4]) - HALF_PI
                 cr[nc] = refine_angle(1, a, th, da, db, slip, prm, geo, KINK_TOL)
                 nc += 1
             if (fa < 0.0) != (fb < 0.0) and nw < ws.shape[0]:
-                ws[nw] = refine_width_switch(a, th, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
+                ws[nw] = refine_width_switch(0, a, th, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
+                nw += 1
+            if (la < 0.0) != (lb < 0.0) and nw < ws.shape[0]:
+                ws[nw] = refine_width_switch(1, a, th, la, lb, arc, t_tau, p_tau, slip, prm, geo)
                 nw += 1
         fa = fb
         ga = gb
-    return nc, nw
+        la = lb
+    return nc, nw, ng
 
 
 @kernel
@@ -581,18 +592,32 @@ def width_parts(theta, cos_theta, p, sin_delta, cos_delta, r_R, z_iR, prm, geo):
 
 
 @kernel
-def width_switch_residual(theta, s_co, t_tau, p_tau, slip, prm, geo):
-    """b_co_mu - b_2pi at theta (Eq. 46-48): its sign changes are where the max() of Eq. 48 switches, m."""
+def width_switch_residual(kind, theta, s_co, t_tau, p_tau, slip, prm, geo):
+    """kind 0: b_co_mu - b_2pi at theta (Eq. 46-48), whose sign changes are where the max() of Eq. 48
+    switches; kind 1: b_mu - b_max (Eq. 45-46), where the min() of Eq. 46 switches, m."""
     st = fast_state(theta, slip, prm, geo)
     p = p_tau if theta >= t_tau else pressure_fast(st[2], st[8], s_co, prm, geo)
+    if kind == 1:
+        return grip_limit_residual(p, st[6], st[0], st[8], st[10], prm, geo)
     b_com, b_2pi = width_parts(theta, st[10], p, st[6], st[7], st[0], st[8], prm, geo)
     return b_com - b_2pi
 
 
 @kernel
-def refine_width_switch(a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
-    """The switch of Eq. 48's max() in [a, b] (fa, fb of opposite sign; arc as for refine_grip_root),
-    Illinois, rad."""
+def grip_limit_residual(p, sin_delta, r_R, z_iR, cos_theta, prm, geo):
+    """b_mu - b_max (Eq. 45-46) from fast_state's values: the min() of Eq. 46 switches at its roots, m."""
+    d_R = prm[P_R] - r_R
+    a_dR = deformed_a_axis(prm[P_A], prm[P_PDA], d_R)
+    b_dR = deformed_b_axis(prm[P_B], prm[P_PDB], d_R)
+    mu = friction_coefficient_at(p * sin_delta, prm[P_AMU], prm[P_BMU])
+    depth = (geo[5] - z_iR) / cos_theta if cos_theta > 1e-9 else 1.0
+    return friction_width_closed(sin_delta, mu, a_dR, b_dR) - immersed_width(depth, a_dR, b_dR)
+
+
+@kernel
+def refine_width_switch(kind, a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
+    """The root of width_switch_residual(kind) in [a, b] (fa, fb of opposite sign; arc as for
+    refine_grip_root), Illinois, rad."""
     fs = falsi_start(a, b, fa, fb)
     x = b
     for _ in range(60):
@@ -600,7 +625,7 @@ def refine_width_switch(a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
         if fs[1] - fs[0] < WIDTH_TOL:
             break
         s_x = hermite_arc(x, a, b, arc[0], arc[1], arc[2], arc[3])
-        fx = width_switch_residual(x, s_x, t_tau, p_tau, slip, prm, geo)
+        fx = width_switch_residual(kind, x, s_x, t_tau, p_tau, slip, prm, geo)
         if abs(fx) < 1e-13:
             break
         falsi_update(fs, x, fx)
@@ -620,20 +645,197 @@ def width_switches(t_cs, t_tau, p_tau, slip, prm, geo, out):
     arc = np.empty(4)
     arc[1] = prm[P_SCOP]
     arc[3] = fast_state(a, slip, prm, geo)[1]
-    fa = width_switch_residual(a, arc[1], t_tau, p_tau, slip, prm, geo)
+    fa = width_switch_residual(0, a, arc[1], t_tau, p_tau, slip, prm, geo)
     for k in range(1, N_SCAN_WIDTH + 1):
         b = t_cs + k * h
         arc[0] = arc[1]
         arc[2] = arc[3]
         arc[1] = arc[0] + arc_length(a, b, slip, prm, geo, RX, RW)
         arc[3] = fast_state(b, slip, prm, geo)[1]
-        fb = width_switch_residual(b, arc[1], t_tau, p_tau, slip, prm, geo)
+        fb = width_switch_residual(0, b, arc[1], t_tau, p_tau, slip, prm, geo)
         if (fa < 0.0) != (fb < 0.0) and n < out.shape[0]:
-            out[n] = refine_width_switch(a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
+            out[n] = refine_width_switch(0, a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo)
             n += 1
         a = b
         fa = fb
     return n
+
+
+@kernel
+def flow_shear_at(theta, adv, slip, prm, geo, table):
+    """The flow region's shear at theta (Eq. 50-51): (tau signed against the sliding, cos beta, sin beta, r_R).
+
+    The shear opposes the sliding of the tyre surface over the snow (docs/model.md S1): the tyre slides
+    back-down along its surface where adv cos(beta) < r_R, as Eq. 52-54 assume.
+    """
+    st = fast_state(theta, slip, prm, geo)
+    cb = st[4]
+    sb = st[5]
+    tau = shear_strength(prm[P_PF] * sb, table)  # Eq. 50: p_fn = p_f sin(beta)
+    if adv * cb > st[0]:
+        tau = -tau
+    return tau, cb, sb, st[0]
+
+
+@kernel
+def flow_switch_residual(kind, theta, adv, slip, prm, geo, table):
+    """Where the flow shear integrands jump: kind -1: adv cos(beta) - r_R (the shear turns), kind k >= 0:
+    p_f sin(beta) minus the k-th threshold of tau_max (a piece's p_min of Table 10, or where a Coulomb piece's
+    clip at 0 sets in)."""
+    st = fast_state(theta, slip, prm, geo)
+    if kind < 0:
+        return adv * st[4] - st[0]
+    return prm[P_PF] * st[5] - shear_threshold(kind, table)
+
+
+@kernel
+def shear_threshold(kind, table):
+    """The kind-th normal pressure where tau_max (Eq. 74/75, Table 10) jumps or kinks: kinds 0 .. n-2 are the
+    p_min of pieces 1 .. n-1, kinds n-1 .. 2n-2 the zero of Coulomb piece kind - (n - 1) (inf if none), Pa."""
+    n = table.shape[0]
+    if kind < n - 1:
+        return table[kind + 1, 0]
+    j = kind - (n - 1)
+    if table[j, 1] == 0.0 and table[j, 3] != 0.0:
+        return -table[j, 2] / table[j, 3]
+    return math.inf
+
+
+@kernel
+def flow_switches(theta_e, t_cs, adv, slip, prm, geo, table, bp):
+    """The jumps of the flow shear integrands in (theta_e, t_cs) (flow_switch_residual's sign changes on
+    N_FLOW_SCAN intervals, refined to KINK_TOL) into bp; their count."""
+    n_kinds = 2 * table.shape[0]  # kind -1 and the 2n - 1 thresholds
+    nb = 0
+    h = (t_cs - theta_e) / N_FLOW_SCAN
+    for kk in range(n_kinds):
+        kind = kk - 1
+        if kind >= 0 and not math.isfinite(shear_threshold(kind, table)):
+            continue
+        a = theta_e + ANGLE_TOL  # just inside the contact circle (Eq. 9 has a kink at its end)
+        fa = flow_switch_residual(kind, a, adv, slip, prm, geo, table)
+        for k in range(1, N_FLOW_SCAN + 1):
+            b = theta_e + k * h if k < N_FLOW_SCAN else t_cs
+            fb = flow_switch_residual(kind, b, adv, slip, prm, geo, table)
+            if (fa < 0.0) != (fb < 0.0) and nb < bp.shape[0]:
+                fs = falsi_start(a, b, fa, fb)
+                x = b
+                for _ in range(60):
+                    x = falsi_point(fs)
+                    fx = flow_switch_residual(kind, x, adv, slip, prm, geo, table)
+                    width = fs[1] - fs[0]
+                    if width < KINK_TOL or abs(fx) * width < KINK_TOL * abs(fs[3] - fs[2]) or fx == 0.0:
+                        break
+                    falsi_update(fs, x, fx)
+                bp[nb] = x
+                nb += 1
+            a = b
+            fa = fb
+    return nb
+
+
+@kernel
+def flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw):
+    """The integrals of Eq. 52-54 over the flow sector, int tau cos(beta), int tau sin(beta), int tau dtheta,
+    and the mean r_R there, split where the integrands jump (flow_switches)."""
+    adv = advance_per_radian(prm[P_R0], slip)
+    bp = np.empty(2 + MAX_SWITCHES)
+    bp[0] = theta_e
+    nb = 1 + flow_switches(theta_e, t_cs, adv, slip, prm, geo, table, bp[1:1 + MAX_SWITCHES])
+    bp[nb] = t_cs
+    nb += 1
+    _sort_small(bp, nb)
+    i_cos = 0.0
+    i_sin = 0.0
+    i_tau = 0.0
+    i_r = 0.0
+    for seg in range(nb - 1):
+        hw = 0.5 * (bp[seg + 1] - bp[seg])
+        mid = 0.5 * (bp[seg + 1] + bp[seg])
+        for j in range(gx.shape[0]):
+            tau, cb, sb, r_R = flow_shear_at(mid + hw * gx[j], adv, slip, prm, geo, table)
+            w = gw[j] * hw
+            i_cos += w * tau * cb
+            i_sin += w * tau * sb
+            i_tau += w * tau
+            i_r += w * r_R
+    return i_cos, i_sin, i_tau, i_r / (t_cs - theta_e)
+
+
+@kernel
+def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
+    """Nodes th and weights' factors jac (dtheta per unit of the rule's [-1, 1]) of the rule gx on [a, b]:
+    linear; where the segment ends at the slowest point t_slow (within SLOW_SPAN dip half-widths d_slow)
+    in the map theta = t_slow + d sinh(u), which moves the singularities at t_slow +- i d to u = +- i pi/2;
+    where it starts (onset -1) or ends (onset 1) at a square-root onset, in theta = onset point + L t^2,
+    which makes sqrt(theta - onset point) smooth."""
+    n = gx.shape[0]
+    if onset != 0:
+        # theta increases with the rule's x (the cumulative s_co runs from a): t = (1 +- x)/2 from the onset
+        span = b - a
+        for j in range(n):
+            t = 0.5 * (1.0 - onset * gx[j])
+            th[j] = a + span * t * t if onset < 0 else b - span * t * t
+            jac[j] = span * t  # |dtheta/dx| = 2 L t |dt/dx|, |dt/dx| = 1/2
+        return
+    if t_slow > 0.0 and (a == t_slow or b == t_slow) and b - a <= SLOW_SPAN * d_slow * (1.0 + 1e-12):
+        u_a = math.asinh((a - t_slow) / d_slow)
+        u_b = math.asinh((b - t_slow) / d_slow)
+        hu = 0.5 * (u_b - u_a)
+        mu = 0.5 * (u_b + u_a)
+        for j in range(n):
+            u = mu + hu * gx[j]
+            th[j] = t_slow + d_slow * math.sinh(u)
+            jac[j] = hu * d_slow * math.cosh(u)
+        return
+    hw = 0.5 * (b - a)
+    mid = 0.5 * (b + a)
+    for j in range(n):
+        th[j] = mid + hw * gx[j]
+        jac[j] = hw
+
+
+@kernel
+def slowest_point(t0, t1, slip, prm, geo):
+    """The cycloid's slowest point in (t0, t1) and the half-width of its dip: (theta_0, d), theta_0 = -1
+    where ds/dtheta has no interior minimum there.
+
+    Near a skidding wheel's slowest point (0.25-0.28 rad past 2 pi) ds/dtheta ~ sqrt(v0^2 + c^2
+    (theta - theta_0)^2): the direction alpha of Eq. 13 turns within d = v0/c, so the integrands have
+    complex singularities at theta_0 +- i d that a fixed rule over a wider segment cannot resolve. The
+    square of the speed is a parabola there: scan, then three parabola steps on it.
+    """
+    h = (t1 - t0) / N_SLOW_SCAN
+    best = -1
+    v_best = math.inf
+    for k in range(N_SLOW_SCAN + 1):
+        x = t0 + k * h
+        x = min(max(x, geo[0] + ANGLE_TOL), geo[1] - ANGLE_TOL)
+        v = fast_state(x, slip, prm, geo)[1]
+        if v < v_best:
+            v_best = v
+            best = k
+    if best == 0 or best == N_SLOW_SCAN:
+        return -1.0, 0.0
+    x0 = t0 + best * h
+    step = h
+    q = 0.0
+    for _ in range(3):
+        vm = fast_state(x0 - step, slip, prm, geo)[1] ** 2
+        v0 = fast_state(x0, slip, prm, geo)[1] ** 2
+        vp = fast_state(x0 + step, slip, prm, geo)[1] ** 2
+        q = (vp - 2.0 * v0 + vm) / (2.0 * step * step)  # (ds/dtheta)^2 ~ v_min^2 + q (theta - theta_0)^2
+        if not q > 0.0:
+            return -1.0, 0.0
+        shift = -(vp - vm) / (4.0 * q * step)
+        if abs(shift) > step:
+            shift = step if shift > 0.0 else -step
+        x0 += shift
+        step *= 0.125
+    if not t0 < x0 < t1:
+        return -1.0, 0.0
+    v_min2 = fast_state(x0, slip, prm, geo)[1] ** 2
+    return x0, math.sqrt(v_min2 / q)
 
 
 @kernel
@@ -681,30 +883,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         out[O_AF] = area
         out[O_FF] = flow_resistance_force(prm[P_PF], area)
         out[O_TF] = flow_torque(prm[P_PF], area, lever)
-        hw = 0.5 * (t_cs - theta_e)
-        mid = 0.5 * (t_cs + theta_e)
-        i_cos = 0.0
-        i_sin = 0.0
-        i_tau = 0.0
-        i_r = 0.0
-        adv = advance_per_radian(prm[P_R0], slip)
-        for j in range(n):
-            st = fast_state(mid + hw * gx[j], slip, prm, geo)
-            cb = st[4]
-            sb = st[5]
-            tau = shear_strength(prm[P_PF] * sb, table)  # Eq. 50: p_fn = p_f sin(beta)
-            # the shear opposes the sliding of the tyre surface over the snow (docs/model.md S1): the tyre
-            # slides back-down along its surface where adv cos(beta) < r_R, as Eq. 52-54 assume
-            if adv * cb > st[0]:
-                tau = -tau
-            i_cos += gw[j] * tau * cb
-            i_sin += gw[j] * tau * sb
-            i_tau += gw[j] * tau
-            i_r += gw[j] * st[0]
-        i_cos *= hw
-        i_sin *= hw
-        i_tau *= hw
-        r_f = 0.5 * i_r  # mean of r_R over the flow sector
+        i_cos, i_sin, i_tau, r_f = flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw)
         a = prm[P_A]
         out[O_FTY] = flow_shear_force_y(prm[P_SC], prm[P_CFT], r_f, a, i_cos)
         out[O_FTZ] = flow_shear_force_z(prm[P_SC], prm[P_CFT], r_f, a, i_sin)
@@ -719,7 +898,9 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         p_tau = pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0] if t_tau < tm else 0.0
         out[O_PTAU] = p_tau
         # breakpoints
-        bp = np.empty(4 + 2 * MAX_SWITCHES)
+        bp = np.empty(7 + 3 * MAX_SWITCHES)
+        grip = np.empty(MAX_SWITCHES)  # the b_mu roots: square-root onsets, integrated in a quadratic map
+        ng = 0
         nb = 0
         bp[nb] = t_cs
         nb += 1
@@ -734,13 +915,27 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
                 nb += 1
             cr = np.empty(MAX_SWITCHES)
             ws = np.empty(MAX_SWITCHES)
-            nc, nw = scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws)
+            nc, nw, ng = scan_switches(scan, ns, t_tau, p_tau, slip, prm, geo, cr, ws, grip)
             for k in range(nc):
                 bp[nb] = cr[k]
                 nb += 1
             for k in range(nw):
                 bp[nb] = ws[k]
                 nb += 1
+            for k in range(ng):
+                bp[nb] = grip[k]
+                nb += 1
+        t_slow, d_slow = slowest_point(t_cs, tm, slip, prm, geo)
+        if t_slow > 0.0 and d_slow < SLOW_SHARP * (tm - t_cs):
+            bp[nb] = t_slow
+            nb += 1
+            for side in (-1.0, 1.0):
+                x = t_slow + side * SLOW_SPAN * d_slow
+                if t_cs < x < tm:
+                    bp[nb] = x
+                    nb += 1
+        else:
+            t_slow = -1.0
         _sort_small(bp, nb)
         fz = 0.0
         fy = 0.0
@@ -749,18 +944,27 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         first = prm[P_FIRST] > 0.5
         b_coc = prm[P_BCOC]
         spd = np.empty(n)
+        th = np.empty(n)
+        jac = np.empty(n)
         nodes = np.empty((n, 8))
         for seg in range(nb - 1):
             a0 = bp[seg]
             a1 = bp[seg + 1]
             if a1 - a0 <= 1e-14:
                 continue
-            hw = 0.5 * (a1 - a0)
-            mid = 0.5 * (a1 + a0)
             held = a0 >= t_tau
+            # which end of the segment is a square-root onset of b_co (-1: a0, 1: a1): the b_mu roots, and
+            # theta_cs on the first pass (Eq. 26's condition holds with equality there)
+            onset = -1 if (first and a0 == t_cs) else 0
+            for k in range(ng):
+                if grip[k] == a0:
+                    onset = -1
+                elif grip[k] == a1:
+                    onset = 1
+            segment_nodes(a0, a1, t_slow, d_slow, onset, gx, th, jac)
             for j in range(n):
-                st = fast_state(mid + hw * gx[j], slip, prm, geo)
-                spd[j] = st[1]
+                st = fast_state(th[j], slip, prm, geo)
+                spd[j] = st[1] * jac[j]
                 nodes[j, 0] = st[0]
                 nodes[j, 1] = st[2]
                 nodes[j, 2] = st[3]
@@ -778,15 +982,15 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
                 else:
                     s = s_start
                     for m in range(n):
-                        s += hw * gq[j, m] * spd[m]
+                        s += gq[j, m] * spd[m]
                     p = pressure_fast(ca, nodes[j, 5], s, prm, geo)
                 if first:
-                    b_com, b_2pi = width_parts(mid + hw * gx[j], nodes[j, 7], p, nodes[j, 3], nodes[j, 4], r_R,
-                                               nodes[j, 5], prm, geo)
+                    b_com, b_2pi = width_parts(th[j], nodes[j, 7], p, nodes[j, 3], nodes[j, 4], r_R, nodes[j, 5],
+                                               prm, geo)
                     b_co = compressive_width(b_2pi, b_com)
                 else:
                     b_co = b_coc
-                wj = gw[j] * hw * b_co * p
+                wj = gw[j] * jac[j] * b_co * p
                 fz += wj * r_R * ca  # Eq. 41, 55: p_z = p cos(alpha)
                 fy += wj * r_R * sa  # Eq. 40, 56: p_y = p sin(alpha)
                 tq += wj * r_R * (nodes[j, 6] * ca - nodes[j, 7] * sa)  # Eq. 57: s_M = r_R sin(theta - alpha)
@@ -794,7 +998,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
                 w = 0.0
                 for m in range(n):
                     w += gw[m] * spd[m]
-                s_start += hw * w
+                s_start += w
         out[O_FZC] = fz
         out[O_FYC] = fy
         out[O_TC] = r * tq
