@@ -18,7 +18,7 @@ from ..tyre.tyre import Tyre, resolve_tyre
 
 MAX_PASSES = 100
 FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
-PREDICT_SLIP_TREND = 0.6  # share of the last slip change expected again on the next pass
+PREDICT_SLIP_TREND = 0.6  # share of the last change of slip and z/depth expected again on the next pass
 SECOND_SLIP_RATIO = 0.7  # second pass's slip over the first's, to start its solve (0.70 +- 0.30 on a 72-case grid)
 
 
@@ -41,7 +41,7 @@ class SolverOptions:
     rtol: float = 1e-6
     """Relative tolerance of both conditions: |F_z - W| <= rtol W, |T| <= rtol W r."""
     quadrature_order: int = DEFAULT_ORDER
-    """Gauss-Legendre points per integration segment (sized by tests/test_convergence.py)."""
+    """Gauss-Legendre points per integration segment (sized by the convergence study in tests/model/test_solver.py)."""
 
     def __post_init__(self):
         check_range("rtol", self.rtol, 1e-12, 1e-2)
@@ -104,6 +104,10 @@ class PassResult:
     """s_cop at the start of the pass, m."""
     components: dict = field(default_factory=dict, compare=False)
     """Parts of the forces and torque (compression, flow, flow shear, internal), N and N m."""
+    jacobian: tuple = field(default=(), compare=False, repr=False)
+    """The solver's last estimate of d((F_z - W)/W, T/(W r))/d(z, i) at this equilibrium, row-major
+    ((1/m, -), (1/m, -)), where Newton settled it; () otherwise. It starts the next pass's or a
+    neighbouring case's solve (fewer evaluations, the same equilibrium)."""
 
     def to_json(self) -> dict:
         """The stable per-pass JSON record (docs/api.md), plain Python numbers."""
@@ -220,7 +224,8 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
 
 
 def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float, state: SnowState,
-                  options: SolverOptions, slip_guess: float, sinkage_guess: float | None) -> PassResult:
+                  options: SolverOptions, slip_guess: float, sinkage_guess: float | None,
+                  jacobian_guess: tuple = ()) -> PassResult:
     """solve_pass on inputs already checked and packed (``prm`` gets the state's depth, s_cop, first-pass flag)."""
     prm[Lay.P_DEPTH] = state.depth
     prm[Lay.P_SCOP] = state.carried_compression
@@ -230,8 +235,12 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     diag = np.zeros(8)
     z_guess = 0.0 if sinkage_guess is None else float(sinkage_guess)
     out = np.zeros(Lay.N_OUT)
-    Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, result, diag, out)
-    z, slip, status, n_eval = result[0], result[1], int(result[2]), int(result[3])
+    jac = np.full((2, 2), np.nan)
+    if len(jacobian_guess) == 4:
+        jac[:, :] = np.reshape(jacobian_guess, (2, 2))
+    Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, jac, result, diag, out)
+    z, slip, status, n_eval, _ = result.tolist()
+    status, n_eval = int(status), int(n_eval)
     if status in _ERROR_KINDS:
         kind = _ERROR_KINDS[status]
         if status == Eq.TOO_DEEP:
@@ -249,48 +258,68 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
                                        iterations=n_eval, extra={"sinkage_m": z, "slip": slip})
         raise EquilibriumError(kind, f"pass {state.pass_number}: {msg}", d)
     theta_e = Eq.entry_from_sinkage(z, prm)  # ``out`` holds the forces at (theta_e, slip)
-    if not (np.all(np.isfinite(out)) and math.isfinite(z) and math.isfinite(slip)):
+    o = out.tolist()  # plain floats: indexing them is cheaper than the array's, and they go into the result
+    if not (all(map(math.isfinite, o)) and math.isfinite(z) and math.isfinite(slip)):
         # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
         raise EquilibriumError("not_converged", f"pass {state.pass_number}: non-finite forces at sinkage {z:.5g} m, "
                                f"slip {slip:.5g}", EquilibriumDiagnostics(kind="not_converged", iterations=n_eval))
     regime = "ground" if status == Eq.GROUND else "snow"
-    fz = out[Lay.O_FZ]
+    fz = o[Lay.O_FZ]
     ground_force = max(load - fz, 0.0) if regime == "ground" else 0.0
-    mr = -out[Lay.O_FY]
+    mr = -o[Lay.O_FY]
     snow_mr = mr - tyre.bare_track_coefficient * load
-    share = (max(0.0, -out[Lay.O_FF]) / snow_mr) if snow_mr > 1e-9 * load else 0.0
+    share = (max(0.0, -o[Lay.O_FF]) / snow_mr) if snow_mr > 1e-9 * load else 0.0
     s_sf = max(state.depth - z, 0.0)
     diff_b = depth_adjustment(tyre)
-    t_cs, t_max = out[Lay.O_THCS], out[Lay.O_THMAX]
-    comps = {"compression_Fz_N": out[Lay.O_FZC], "compression_Fy_N": out[Lay.O_FYC],
-             "compression_T_Nm": out[Lay.O_TC], "flow_Fy_N": out[Lay.O_FF], "flow_T_Nm": out[Lay.O_TF],
-             "flow_shear_Fy_N": out[Lay.O_FTY], "flow_shear_Fz_N": out[Lay.O_FTZ],
-             "flow_shear_T_Nm": out[Lay.O_TT], "internal_Fy_N": out[Lay.O_FR0],
-             "internal_T_Nm": out[Lay.O_TR0], "flow_area_m2": out[Lay.O_AF],
-             "shear_limit_pressure_Pa": out[Lay.O_PTAU], "flow_pressure_Pa": prm[Lay.P_PF]}
+    t_cs, t_max = o[Lay.O_THCS], o[Lay.O_THMAX]
+    comps = {"compression_Fz_N": o[Lay.O_FZC], "compression_Fy_N": o[Lay.O_FYC],
+             "compression_T_Nm": o[Lay.O_TC], "flow_Fy_N": o[Lay.O_FF], "flow_T_Nm": o[Lay.O_TF],
+             "flow_shear_Fy_N": o[Lay.O_FTY], "flow_shear_Fz_N": o[Lay.O_FTZ],
+             "flow_shear_T_Nm": o[Lay.O_TT], "internal_Fy_N": o[Lay.O_FR0],
+             "internal_T_Nm": o[Lay.O_TR0], "flow_area_m2": o[Lay.O_AF],
+             "shear_limit_pressure_Pa": o[Lay.O_PTAU], "flow_pressure_Pa": prm[Lay.P_PF]}
     return PassResult(
         pass_number=state.pass_number, regime=regime, entry_angle=theta_e, compression_start_angle=t_cs,
-        shear_limit_angle=out[Lay.O_THTAU], trailing_angle=t_max, slip=slip, sinkage=z, final_length=s_sf,
+        shear_limit_angle=o[Lay.O_THTAU], trailing_angle=t_max, slip=slip, sinkage=z, final_length=s_sf,
         next_depth=next_snow_depth(s_sf, diff_b),
-        carried_compression=carried_compression(out[Lay.O_SCOTAU], diff_b),
-        vertical_force=fz, horizontal_force=out[Lay.O_FY], torque=out[Lay.O_T], motion_resistance=mr,
+        carried_compression=carried_compression(o[Lay.O_SCOTAU], diff_b),
+        vertical_force=fz, horizontal_force=o[Lay.O_FY], torque=o[Lay.O_T], motion_resistance=mr,
         motion_resistance_coefficient=mr / load, flow_resistance_share=share, flow_sector=t_cs - theta_e,
         compressive_sector=t_max - t_cs, ground_force=ground_force, residual_force=fz + ground_force - load,
-        residual_torque=out[Lay.O_T], iterations=n_eval, depth=state.depth,
-        carried_in=state.carried_compression, components=comps)
+        residual_torque=o[Lay.O_T], iterations=n_eval, depth=state.depth,
+        carried_in=state.carried_compression, components=comps,
+        jacobian=_jacobian_tuple(jac))
+
+
+def _jacobian_tuple(jac: np.ndarray) -> tuple:
+    """The kernel's 2 x 2 Jacobian as PassResult.jacobian: row-major floats, () where it is NaN (none)."""
+    j = jac.ravel().tolist()
+    return tuple(j) if all(map(math.isfinite, j)) else ()
 
 
 def _predict(before: PassResult, last: PassResult, depth: float) -> tuple[float, float]:
-    """Start of the next pass's solve from the last two: the same sinkage-to-depth ratio, the slip's trend.
+    """Start of the next pass's solve from the last two: the trends of the sinkage-to-depth ratio and of the
+    slip (PREDICT_SLIP_TREND of the last change again), not counting the change from the virgin-snow pass.
 
-    After the first (virgin-snow) pass z/depth hardly changes from pass to pass (M1 0.15 m: 0.53, 0.52,
-    0.54, ...) while the slip drifts towards zero by shrinking steps; only the speed of the solve depends on
+    After the first pass z/depth drifts slowly (M1 0.15 m: 0.53, 0.52, 0.54, 0.59, 0.65; M5: 0.19, 0.17,
+    0.16, 0.15) and the slip drifts towards zero by shrinking steps; only the speed of the solve depends on
     it, not the equilibrium found (Newton accepts only a point within the tolerance, else the brackets).
     """
-    z = depth * last.sinkage / last.depth
+    ratio = last.sinkage / last.depth
     if before.pass_number == 1:  # the virgin-snow pass says nothing about the trend
-        return z, last.slip
-    return z, last.slip + PREDICT_SLIP_TREND * (last.slip - before.slip)
+        return depth * ratio, last.slip
+    ratio += PREDICT_SLIP_TREND * (ratio - before.sinkage / before.depth)
+    return depth * min(max(ratio, 0.0), 1.0), last.slip + PREDICT_SLIP_TREND * (last.slip - before.slip)
+
+
+def _scaled_jacobian(last: PassResult, depth: float) -> tuple:
+    """The last pass's Jacobian for the next one, its z column scaled by the depth ratio (the residuals
+    change with z / depth: on M2 0.08 m, d(F_z/W)/dz went 180, 290, 382, 446 /m over passes 2-5)."""
+    if len(last.jacobian) != 4:
+        return ()
+    k = last.depth / depth
+    j = last.jacobian
+    return (j[0] * k, j[1], j[2] * k, j[3])
 
 
 def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, depth: float,
@@ -316,14 +345,17 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     slip = FIRST_SLIP_GUESS
     for k in range(int(passes)):
         z_guess = None
+        jac: tuple = ()
         if guess is not None and k < len(guess.passes) and guess.passes[k].regime == "snow":
             z_guess = guess.passes[k].sinkage
             slip = guess.passes[k].slip
+            jac = guess.passes[k].jacobian
         elif k >= 2 and out[-1].regime == "snow" and out[-2].regime == "snow":
             z_guess, slip = _predict(out[-2], out[-1], state.depth)
+            jac = _scaled_jacobian(out[-1], state.depth)
         try:
             res = _solve_packed(prm, table, tyre=tyre, load=load, state=state, options=options, slip_guess=slip,
-                                sinkage_guess=z_guess)
+                                sinkage_guess=z_guess, jacobian_guess=jac)
         except EquilibriumError as exc:
             exc.partial = tuple(out)  # the passes solved before the failing one
             raise

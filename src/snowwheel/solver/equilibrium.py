@@ -265,13 +265,16 @@ def quick_residual(z, ctx):
 
 
 @kernel
-def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result, diag, out):
+def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, jac_io, result, diag, out):
     """Solve one pass. result = (z, slip, status, evaluations, ground_force); diag = bracket diagnostics;
     ``out`` is left at the returned point.
 
-    Fast path: a 2-D Newton-Broyden iteration on (z, i) from the guess (a neighbouring case's solution) or,
-    without one, from the load balance at the guessed slip; it only returns a point where both residuals
-    are below rtol/10. Whatever it cannot settle goes to the robust nested brackets (robust_solve).
+    Fast path: a 2-D Newton-Broyden iteration on (z, i) from the guess (a neighbouring case's solution or
+    the last pass's prediction) or, without one, from the load balance at the guessed slip; it only returns
+    a point where both residuals are below rtol/10. Whatever it cannot settle goes to the robust nested
+    brackets (robust_solve). jac_io (2 x 2): in, the Jacobian of the scaled residuals to start a guess with
+    (the neighbour's or last pass's, as it ended; NaN: none, a forward difference is taken); out, the
+    Jacobian where the fast path settled a snow-regime point, NaN otherwise.
     """
     counter = np.zeros(1, dtype=np.int64)
     state = np.empty(3)
@@ -280,15 +283,24 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
     state[2] = 0.0
     ctx = (prm, table, gx, gw, gq, out, counter, state, diag)
     zmax = max_sinkage(prm)
-    if 0.0 < z_guess < zmax and newton_solve(z_guess, slip_guess, zmax, ctx, rtol, result):
-        result[3] = counter[0]
-        return
     f = np.empty(2)
     jac = np.empty((2, 2))
+    have_jac = usable_jacobian(jac_io)
+    jac[:, :] = jac_io
+    jac_io[:, :] = np.nan
+    if 0.0 < z_guess < zmax:
+        if have_jac:
+            settled = scaled_residuals(z_guess, slip_guess, ctx, f) and newton_iterate(
+                z_guess, slip_guess, f, jac, False, True, zmax, ctx, rtol, result)
+        else:
+            settled = newton_solve(z_guess, slip_guess, zmax, ctx, rtol, result, f, jac)
+        if settled:
+            settle(result, jac, counter, jac_io)
+            return
     z0 = start_sinkage(zmax, slip_guess, ctx, f, jac)
     if z0 > 0.0 and slip_column(z0, slip_guess, f, ctx, jac) and newton_iterate(
-            z0, slip_guess, f, jac, False, zmax, ctx, rtol, result):
-        result[3] = counter[0]
+            z0, slip_guess, f, jac, False, False, zmax, ctx, rtol, result):
+        settle(result, jac, counter, jac_io)
         return
     if z0 < 0.0 and deepest_settles(zmax, slip_guess, ctx, rtol, result):
         result[3] = counter[0]
@@ -297,13 +309,30 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, result,
 
 
 @kernel
+def usable_jacobian(jac):
+    """Whether a given 2 x 2 Jacobian can start Newton: finite, with a non-zero determinant."""
+    det = jac[0, 0] * jac[1, 1] - jac[0, 1] * jac[1, 0]
+    return math.isfinite(det) and det != 0.0
+
+
+@kernel
+def settle(result, jac, counter, jac_io):
+    """The fast path's end: the evaluation count into result, the Jacobian into jac_io (snow regime only)."""
+    result[3] = counter[0]
+    if result[2] == OK:
+        jac_io[:, :] = jac
+
+
+@kernel
 def start_sinkage(zmax, slip, ctx, f, jac):
     """A start for Newton without a guess: F_z(z) = W at the guessed slip to START_MARGIN of W, from z_max
     down by inverse interpolation of log z against log F_z (F_z grows like a power of z, 1.5-5 on the grids
-    measured: 3-5 evaluations). Returns z; where z > 0 the scaled residuals there are in f, ``out`` is there and jac[:, 0]
-    holds the z column of the Jacobian (the local power law for F_z, the last secant for T).
-    -1 where the deepest sinkage is far from carrying the load (ground or too deep), DEEP_START z_max where
-    it only just fails (at another slip it may carry it; f and jac are not set then), 0 where it finds none.
+    measured: 3-5 evaluations).
+
+    Returns z; where z > 0 the scaled residuals there are in f, ``out`` is there and jac[:, 0] holds the z
+    column of the Jacobian (the local power law for F_z, the last secant for T). DEEP_START z_max where the
+    deepest sinkage only just fails (at another slip it may carry the load), -1 where it is far from
+    carrying it (ground or too deep), 0 where the start finds no z.
     """
     if not scaled_residuals(zmax, slip, ctx, f):
         return 0.0
@@ -406,26 +435,25 @@ def slip_column(z, sl, f, ctx, jac):
 
 
 @kernel
-def newton_solve(z0, slip0, zmax, ctx, rtol, result):
+def newton_solve(z0, slip0, zmax, ctx, rtol, result, f, jac):
     """F_z = W, T = 0 by Newton's method on (z, i): forward-difference Jacobian, Broyden updates, step halving.
 
     True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
     not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
+    f and jac (2 and 2 x 2) are work arrays; jac ends as the last Broyden estimate.
     """
-    f = np.empty(2)
-    jac = np.empty((2, 2))
     if not fd_jacobian(z0, slip0, f, zmax, ctx, jac):
         return False
-    return newton_iterate(z0, slip0, f, jac, True, zmax, ctx, rtol, result)
+    return newton_iterate(z0, slip0, f, jac, True, False, zmax, ctx, rtol, result)
 
 
 @kernel
-def newton_iterate(z, sl, f, jac, fresh, zmax, ctx, rtol, result):
+def newton_iterate(z, sl, f, jac, fresh, synced, zmax, ctx, rtol, result):
     """The Newton-Broyden iteration of newton_solve from (z, i) with residuals f and Jacobian jac (``fresh``:
-    jac is a forward difference there; otherwise a failed step first refreshes it)."""
+    jac is a forward difference there, otherwise a failed step first refreshes it; ``synced``: the last
+    evaluation, into ``out``, was at (z, i), as it is not after a forward difference)."""
     ftol = newton_tolerance(rtol)
     fn = np.empty(2)
-    synced = False  # whether the last evaluation (into ``out``) was at (z, sl): not after a Jacobian
     for _ in range(NEWTON_ITERATIONS):
         if abs(f[0]) <= ftol and abs(f[1]) <= ftol:
             if not synced and not scaled_residuals(z, sl, ctx, f):
