@@ -9,6 +9,7 @@ from snowwheel.bench import adaptive_reference
 from snowwheel.forces import layout as L
 from snowwheel.forces.resultants import evaluate
 from snowwheel.passes.run import SnowState, SolverOptions, depth_adjustment, ellipse_mean_height
+from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule
 from snowwheel.validation import published as P
 
@@ -65,6 +66,44 @@ def test_fixed_rule_matches_adaptive_quadrature(name):
     ref = adaptive_reference(prm, table, p1.entry_angle, p1.slip, out[L.O_THCS], out[L.O_THTAU])
     for got, want in zip((out[L.O_FZC], out[L.O_FYC], out[L.O_TC]), ref):
         assert got == pytest.approx(want, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["M1", "M5"])
+def test_a_neighbours_guess_changes_the_speed_not_the_equilibrium(name):
+    """solve_passes(guess=...) starts each pass from the neighbour's sinkage, slip and Jacobian: the same
+    equilibria (to what rtol implies, 1e-6 of W in F_z) in fewer force evaluations."""
+    near = sw.solve_passes(snow=name, depth=0.152, load=1310.0)
+    cold = sw.solve_passes(snow=name, depth=0.15)
+    warm = sw.solve_passes(snow=name, depth=0.15, guess=near)
+    for c, w in zip(cold.passes, warm.passes):
+        assert w.regime == c.regime
+        assert abs(w.residual_force) <= 1e-6 * 1300.0 * 1.0001
+        # sinkage and slip within what the tolerances allow, carried along the chain of passes
+        assert w.sinkage == pytest.approx(c.sinkage, rel=1e-4)
+        assert w.slip == pytest.approx(c.slip, abs=1e-5)
+    assert sum(p.iterations for p in warm.passes) < sum(p.iterations for p in cold.passes)
+
+
+def test_the_kept_jacobian_is_the_residuals_derivative(m1):
+    """PassResult.jacobian (the solver's last Broyden estimate) against central differences of the scaled
+    residuals at the equilibrium: within 20 % entry by entry, the determinant's sign the same."""
+    for k in range(6):
+        p = m1.passes[k]
+        assert len(p.jacobian) == 4
+        prm, table = pack_parameters(snow=m1.snow, tyre=m1.tyre, load=m1.load, speed=m1.speed, depth=p.depth,
+                                     carried_compression=p.carried_in, first_pass=k == 0)
+        R = rule()
+        out = np.zeros(L.N_OUT)
+
+        def f(z, i):
+            evaluate(entry_from_sinkage(z, prm), i, prm, table, R.x, R.w, R.q, out)
+            return np.array([out[L.O_FZ] - m1.load, out[L.O_T] / prm[L.P_R]]) / m1.load
+        hz, hi = 1e-6 * p.sinkage, 1e-6
+        fd = np.column_stack([(f(p.sinkage + hz, p.slip) - f(p.sinkage - hz, p.slip)) / (2 * hz),
+                              (f(p.sinkage, p.slip + hi) - f(p.sinkage, p.slip - hi)) / (2 * hi)])
+        jac = np.reshape(p.jacobian, (2, 2))
+        assert np.all(np.abs(jac - fd) <= 0.2 * np.abs(fd).max(axis=1, keepdims=True)), (k + 1, jac, fd)
+        assert np.sign(np.linalg.det(jac)) == np.sign(np.linalg.det(fd))
 
 
 def test_profile_integrates_to_the_solver_forces(m1):
