@@ -703,23 +703,37 @@ def shear_threshold(kind, table):
 
 @kernel
 def flow_switches(theta_e, t_cs, adv, slip, prm, geo, table, bp):
-    """The jumps of the flow shear integrands in (theta_e, t_cs) (flow_switch_residual's sign changes on
-    N_FLOW_SCAN intervals, refined to KINK_TOL) into bp; their count."""
+    """The jumps of the flow shear integrands in (theta_e, t_cs) into bp, their count: the sign changes of
+    flow_switch_residual on N_FLOW_SCAN intervals (one state per node for all kinds; thresholds above p_f,
+    which p_f sin(beta) cannot reach, skipped), refined to KINK_TOL."""
     n_kinds = 2 * table.shape[0]  # kind -1 and the 2n - 1 thresholds
-    nb = 0
+    p_f = prm[P_PF]
+    nodes = np.empty(N_FLOW_SCAN + 1)
+    vals = np.empty((N_FLOW_SCAN + 1, 2))  # adv cos(beta) - r_R, p_f sin(beta)
     h = (t_cs - theta_e) / N_FLOW_SCAN
+    for k in range(N_FLOW_SCAN + 1):
+        # the first node just inside the contact circle (Eq. 9 has a kink at its end)
+        x = theta_e + ANGLE_TOL if k == 0 else (theta_e + k * h if k < N_FLOW_SCAN else t_cs)
+        st = fast_state(x, slip, prm, geo)
+        nodes[k] = x
+        vals[k, 0] = adv * st[4] - st[0]
+        vals[k, 1] = p_f * st[5]
+    nb = 0
     for kk in range(n_kinds):
         kind = kk - 1
-        if kind >= 0 and not math.isfinite(shear_threshold(kind, table)):
-            continue
-        a = theta_e + ANGLE_TOL  # just inside the contact circle (Eq. 9 has a kink at its end)
-        fa = flow_switch_residual(kind, a, adv, slip, prm, geo, table)
+        level = 0.0
+        col = 0
+        if kind >= 0:
+            level = shear_threshold(kind, table)
+            col = 1
+            if not (0.0 < level < p_f):
+                continue
         for k in range(1, N_FLOW_SCAN + 1):
-            b = theta_e + k * h if k < N_FLOW_SCAN else t_cs
-            fb = flow_switch_residual(kind, b, adv, slip, prm, geo, table)
+            fa = vals[k - 1, col] - level
+            fb = vals[k, col] - level
             if (fa < 0.0) != (fb < 0.0) and nb < bp.shape[0]:
-                fs = falsi_start(a, b, fa, fb)
-                x = b
+                fs = falsi_start(nodes[k - 1], nodes[k], fa, fb)
+                x = nodes[k]
                 for _ in range(60):
                     x = falsi_point(fs)
                     fx = flow_switch_residual(kind, x, adv, slip, prm, geo, table)
@@ -729,8 +743,6 @@ def flow_switches(theta_e, t_cs, adv, slip, prm, geo, table, bp):
                     falsi_update(fs, x, fx)
                 bp[nb] = x
                 nb += 1
-            a = b
-            fa = fb
     return nb
 
 
