@@ -7,7 +7,9 @@ and (``--million``) a sweep of 10^6 pass-solves with its wall time and peak memo
 
 A pass-solve is one (case, pass) of the sweep grid: cases x passes, whether or not the case found an
 equilibrium (a case without one stops at its failing pass, so the model does less work there; the
-share of such cases is printed). Prints measured figures only; nothing here is a test.
+share of such cases is printed). The rate sweep has 3,030 cases (18,180 pass-solves) in chunks of
+200 by default; ``--ndepth 21 --chunk 20`` is the earlier, smaller one. Prints measured figures only;
+nothing here is a test.
 """
 from __future__ import annotations
 
@@ -144,8 +146,11 @@ def _same(a: Path, b: Path) -> bool:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--solver", default="model", help="model (default) or synthetic")
-    ap.add_argument("--ndepth", type=int, default=21, help="depths in the rate sweep (x 30 cases x 6 passes)")
-    ap.add_argument("--chunk", type=int, default=20, help="cases per chunk in the rate sweep")
+    ap.add_argument("--ndepth", type=int, default=101, help="depths in the rate sweep (x 30 cases x 6 passes)")
+    ap.add_argument("--chunk", type=int, default=200,
+                    help="cases per chunk in the rate sweep (near a sweep file's default of 256, and 16 chunks for"
+                         " two workers; each chunk costs the client ~50 ms of durable writes, so 20-case chunks"
+                         " measure mostly that)")
     ap.add_argument("--million", choices=["none", "synthetic", "model"], default="none")
     ap.add_argument("--million-workers", type=int, default=2)
     ap.add_argument("--million-chunk", type=int, default=2000)
