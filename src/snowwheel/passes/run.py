@@ -11,15 +11,14 @@ from ..errors import EquilibriumDiagnostics, EquilibriumError, InputError
 from ..forces import layout as Lay
 from ..materials.catalogue import resolve_snow
 from ..materials.snow import SnowType
+from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
 from ..forces.quadrature import DEFAULT_ORDER
+from ..solver.chain import FIRST_SLIP_GUESS, carried_compression, next_snow_depth
 from ..solver.pack import pack_parameters, rule
 from ..tyre.tyre import Tyre, resolve_tyre
 
 MAX_PASSES = 100
-FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
-PREDICT_SLIP_TREND = 0.6  # share of the last change of slip and z/depth expected again on the next pass
-SECOND_SLIP_RATIO = 0.7  # second pass's slip over the first's, to start its solve (0.70 +- 0.30 on a 72-case grid)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -181,16 +180,6 @@ def depth_adjustment(tyre: Tyre) -> float:
     return tyre.ellipse_b - ellipse_mean_height(half, tyre.ellipse_a, tyre.ellipse_b)
 
 
-def next_snow_depth(final_length: float, diff_b: float) -> float:
-    """Eq. 60: s_sn = s_sf + diff_b, m."""
-    return final_length + diff_b
-
-
-def carried_compression(s_co_tau: float, diff_b: float) -> float:
-    """Eq. 61: s_cop = s_co(theta_tau) - diff_b, m (not below zero)."""
-    return max(s_co_tau - diff_b, 0.0)
-
-
 def _check_case(tyre: Tyre, load: float, speed: float, depth: float) -> None:
     check_range("load", load, 0.0, 100.0 * tyre.nominal_load, lo_open=True, unit="N")
     check_range("speed", speed, 0.0, 30.0, lo_open=True, unit="m/s")
@@ -239,7 +228,14 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     if len(jacobian_guess) == 4:
         jac[:, :] = np.reshape(jacobian_guess, (2, 2))
     Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, jac, result, diag, out)
-    z, slip, status, n_eval, _ = result.tolist()
+    return _pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=result, diag=diag,
+                        out=out, jac=jac)
+
+
+def _pass_result(prm: np.ndarray, *, tyre: Tyre, load: float, state: SnowState, options: SolverOptions,
+                 result: np.ndarray, diag: np.ndarray, out: np.ndarray, jac: np.ndarray) -> PassResult:
+    """The PassResult of one solved pass from the kernel's outputs, or its typed EquilibriumError."""
+    z, slip, status, n_eval = result[:4].tolist()
     status, n_eval = int(status), int(n_eval)
     if status in _ERROR_KINDS:
         kind = _ERROR_KINDS[status]
@@ -297,38 +293,14 @@ def _jacobian_tuple(jac: np.ndarray) -> tuple:
     return tuple(j) if all(map(math.isfinite, j)) else ()
 
 
-def _predict(before: PassResult, last: PassResult, depth: float) -> tuple[float, float]:
-    """Start of the next pass's solve from the last two: the trends of the sinkage-to-depth ratio and of the
-    slip (PREDICT_SLIP_TREND of the last change again), not counting the change from the virgin-snow pass.
-
-    After the first pass z/depth drifts slowly (M1 0.15 m: 0.53, 0.52, 0.54, 0.59, 0.65; M5: 0.19, 0.17,
-    0.16, 0.15) and the slip drifts towards zero by shrinking steps; only the speed of the solve depends on
-    it, not the equilibrium found (Newton accepts only a point within the tolerance, else the brackets).
-    """
-    ratio = last.sinkage / last.depth
-    if before.pass_number == 1:  # the virgin-snow pass says nothing about the trend
-        return depth * ratio, last.slip
-    ratio += PREDICT_SLIP_TREND * (ratio - before.sinkage / before.depth)
-    return depth * min(max(ratio, 0.0), 1.0), last.slip + PREDICT_SLIP_TREND * (last.slip - before.slip)
-
-
-def _scaled_jacobian(last: PassResult, depth: float) -> tuple:
-    """The last pass's Jacobian for the next one, its z column scaled by the depth ratio (the residuals
-    change with z / depth: on M2 0.08 m, d(F_z/W)/dz went 180, 290, 382, 446 /m over passes 2-5)."""
-    if len(last.jacobian) != 4:
-        return ()
-    k = last.depth / depth
-    j = last.jacobian
-    return (j[0] * k, j[1], j[2] * k, j[3])
-
-
 def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, depth: float,
                  speed: float | None = None, passes: int = 6, options: SolverOptions | None = None,
                  guess: PassesResult | None = None) -> PassesResult:
     """Solve ``passes`` consecutive passes of the towed wheel over a snow cover of ``depth``.
 
-    ``guess``: the result of a neighbouring case (sweeps, sensitivity); its sinkage and slip per pass start
-    the search, which makes it faster, not different.
+    ``guess``: the result of a neighbouring case (sweeps, sensitivity); its sinkage, slip and Jacobian per
+    pass start the search, which makes it faster, not different. All passes run in one compiled call
+    (solver.chain.solve_chain_kernel).
     """
     snow = resolve_snow(snow)
     tyre = resolve_tyre(tyre)
@@ -338,30 +310,36 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
         raise InputError("passes", passes, f"an integer in [1, {MAX_PASSES}]")
     _check_case(tyre, load, speed, depth)
     options = options or SolverOptions()
-    state = SnowState(depth=depth)
     prm, table = pack_parameters(snow=snow, tyre=tyre, load=load, speed=speed, depth=depth, carried_compression=0.0,
                                  first_pass=True)
+    n = int(passes)
+    seed = np.full((n, Ch.N_GUESS), np.nan)
+    if guess is not None:
+        for k, g in enumerate(guess.passes[:n]):
+            if g.regime == "snow":
+                seed[k, Ch.G_Z] = g.sinkage
+                seed[k, Ch.G_SLIP] = g.slip
+                if len(g.jacobian) == 4:
+                    seed[k, Ch.G_JAC:] = g.jacobian
+    res = np.zeros((n, Ch.N_RES))
+    outs = np.zeros((n, Lay.N_OUT))
+    diags = np.zeros((n, 8))
+    jacs = np.full((n, 4), np.nan)
+    R = rule(options.quadrature_order)
+    done = Ch.solve_chain_kernel(prm, table, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre), seed, res, outs,
+                                 diags, jacs)
     out: list[PassResult] = []
-    slip = FIRST_SLIP_GUESS
-    for k in range(int(passes)):
-        z_guess = None
-        jac: tuple = ()
-        if guess is not None and k < len(guess.passes) and guess.passes[k].regime == "snow":
-            z_guess = guess.passes[k].sinkage
-            slip = guess.passes[k].slip
-            jac = guess.passes[k].jacobian
-        elif k >= 2 and out[-1].regime == "snow" and out[-2].regime == "snow":
-            z_guess, slip = _predict(out[-2], out[-1], state.depth)
-            jac = _scaled_jacobian(out[-1], state.depth)
+    for k in range(done):
+        prm[Lay.P_DEPTH] = res[k, Ch.R_DEPTH]
+        prm[Lay.P_SCOP] = res[k, Ch.R_SCOP]
+        state = SnowState(depth=float(res[k, Ch.R_DEPTH]), carried_compression=float(res[k, Ch.R_SCOP]),
+                          pass_number=k + 1)
         try:
-            res = _solve_packed(prm, table, tyre=tyre, load=load, state=state, options=options, slip_guess=slip,
-                                sinkage_guess=z_guess, jacobian_guess=jac)
+            out.append(_pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=res[k],
+                                    diag=diags[k], out=outs[k], jac=jacs[k]))
         except EquilibriumError as exc:
             exc.partial = tuple(out)  # the passes solved before the failing one
             raise
-        out.append(res)
-        state = res.next_state()
-        slip = SECOND_SLIP_RATIO * res.slip if k == 0 else res.slip
     return PassesResult(snow=snow, tyre=tyre, load=load, depth=depth, speed=speed, passes=tuple(out),
                         options=options)
 

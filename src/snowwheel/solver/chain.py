@@ -1,0 +1,125 @@
+"""All passes of a case in one compiled call: the chain of Eq. 58-61 around the equilibrium solver.
+
+passes.run.solve_passes packs a case once and calls solve_chain_kernel, which solves pass after pass
+(solve_pass_kernel), carries the snow state on (Eq. 60-61) and starts each pass from the best guess
+it has: a neighbouring case's solution, the last passes' trends, or a fixed slip. The Python layer
+turns the arrays it fills into PassResult objects and raises the typed errors.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import kernel
+from ..forces.layout import O_SCOTAU, P_DEPTH, P_FIRST, P_SCOP
+from .equilibrium import GROUND, OK, solve_pass_kernel
+
+FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
+PREDICT_SLIP_TREND = 0.6  # share of the last change of slip and z/depth expected again on the next pass
+SECOND_SLIP_RATIO = 0.7  # second pass's slip over the first's, to start its solve (0.70 +- 0.30 on a 72-case grid)
+
+# columns of the per-pass result rows
+R_Z = 0       # sinkage z, m
+R_SLIP = 1    # slip i
+R_STATUS = 2  # solver status (equilibrium.OK, GROUND, or an error code)
+R_EVALS = 3   # force evaluations
+R_GROUND = 4  # ground force (solver's), N
+R_DEPTH = 5   # snow depth at the start of the pass, m
+R_SCOP = 6    # s_cop at the start of the pass, m
+N_RES = 7
+# columns of a neighbour's guess rows: z (NaN: none), slip, then its Jacobian row-major (NaN: none)
+G_Z = 0
+G_SLIP = 1
+G_JAC = 2
+N_GUESS = 6
+
+
+@kernel
+def next_snow_depth(final_length, diff_b):
+    """Eq. 60: s_sn = s_sf + diff_b, m."""
+    return final_length + diff_b
+
+
+@kernel
+def carried_compression(s_co_tau, diff_b):
+    """Eq. 61: s_cop = s_co(theta_tau) - diff_b, m (not below zero)."""
+    return max(s_co_tau - diff_b, 0.0)
+
+
+@kernel
+def predict(res, k, depth):
+    """Start of pass k's solve from passes k-2 and k-1 (both in the snow regime): their sinkage-to-depth
+    ratio and slip plus PREDICT_SLIP_TREND of their last change, not counting the change from the
+    virgin-snow pass: (z, slip).
+
+    After the first pass z/depth drifts slowly (M1 0.15 m: 0.53, 0.52, 0.54, 0.59, 0.65; M5: 0.19, 0.17,
+    0.16, 0.15) and the slip drifts towards zero by shrinking steps; only the speed of the solve depends on
+    it, not the equilibrium found (Newton accepts only a point within the tolerance, else the brackets).
+    """
+    ratio = res[k - 1, R_Z] / res[k - 1, R_DEPTH]
+    slip = res[k - 1, R_SLIP]
+    if k - 2 == 0:  # the virgin-snow pass says nothing about the trend
+        return depth * ratio, slip
+    ratio += PREDICT_SLIP_TREND * (ratio - res[k - 2, R_Z] / res[k - 2, R_DEPTH])
+    slip += PREDICT_SLIP_TREND * (slip - res[k - 2, R_SLIP])
+    return depth * min(max(ratio, 0.0), 1.0), slip
+
+
+@kernel
+def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, guess, res, outs, diags, jacs):
+    """Solve len(res) passes over the snow of ``prm`` (packed for the first pass); returns how many were
+    attempted (the last one failed where its status is an error).
+
+    guess (passes x N_GUESS): a neighbouring case's z, slip and Jacobian per pass (z NaN: none). Rows
+    out: res (N_RES columns), outs (the forces at each equilibrium, N_OUT), diags (bracket diagnostics),
+    jacs (the Jacobian each pass ended with, NaN where none). Starts: the guess; else, from pass 3 on
+    with the two before in the snow regime, their trends (predict) and the last Jacobian, its z column
+    scaled by the depth ratio; else the load balance at FIRST_SLIP_GUESS (pass 1),
+    SECOND_SLIP_RATIO x the first pass's slip (pass 2) or the last pass's slip.
+    """
+    n = res.shape[0]
+    depth = prm[P_DEPTH]
+    s_cop = prm[P_SCOP]
+    slip = FIRST_SLIP_GUESS
+    jac = np.empty((2, 2))
+    result = np.empty(5)
+    for k in range(n):
+        prm[P_DEPTH] = depth
+        prm[P_SCOP] = s_cop
+        prm[P_FIRST] = 1.0 if k == 0 and s_cop == 0.0 else 0.0
+        z_guess = 0.0
+        jac[:, :] = np.nan
+        if math.isfinite(guess[k, G_Z]):
+            z_guess = guess[k, G_Z]
+            slip = guess[k, G_SLIP]
+            jac[0, 0] = guess[k, G_JAC]
+            jac[0, 1] = guess[k, G_JAC + 1]
+            jac[1, 0] = guess[k, G_JAC + 2]
+            jac[1, 1] = guess[k, G_JAC + 3]
+        elif k >= 2 and res[k - 1, R_STATUS] == OK and res[k - 2, R_STATUS] == OK:
+            z_guess, slip = predict(res, k, depth)
+            scale = res[k - 1, R_DEPTH] / depth  # the residuals change with z / depth
+            jac[0, 0] = jacs[k - 1, 0] * scale
+            jac[0, 1] = jacs[k - 1, 1]
+            jac[1, 0] = jacs[k - 1, 2] * scale
+            jac[1, 1] = jacs[k - 1, 3]
+        solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
+        for c in range(5):
+            res[k, c] = result[c]
+        res[k, R_DEPTH] = depth
+        res[k, R_SCOP] = s_cop
+        jacs[k, 0] = jac[0, 0]
+        jacs[k, 1] = jac[0, 1]
+        jacs[k, 2] = jac[1, 0]
+        jacs[k, 3] = jac[1, 1]
+        status = int(result[2])
+        if status != OK and status != GROUND:
+            return k + 1
+        z = result[0]
+        s_sf = max(depth - z, 0.0)
+        depth = next_snow_depth(s_sf, diff_b)
+        s_cop = carried_compression(outs[k, O_SCOTAU], diff_b)
+        slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
+    return n
+
