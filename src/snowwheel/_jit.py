@@ -60,5 +60,6 @@ def kernel(fn):
 
 
 def kernels_cached() -> bool:
-    """True when the compiled equilibrium kernel is already in the cache (no compile on first call)."""
-    return any(CACHE_DIR.rglob("*solve_pass_kernel*.nbi"))
+    """True when the compiled chain of passes (which holds the equilibrium solver and the force kernel) is
+    already in the cache (no compile on first call)."""
+    return any(CACHE_DIR.rglob("*solve_chain_kernel*.nbi"))
