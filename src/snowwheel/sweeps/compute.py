@@ -63,12 +63,6 @@ def _material(params: dict[str, Any], cache: dict) -> Any:
     return cache[key]
 
 
-def _get(rec: Any, name: str) -> Any:
-    if isinstance(rec, Mapping):
-        return rec.get(name)
-    return getattr(rec, name, None)
-
-
 def _num(v: Any) -> float:
     if v is None:
         return math.nan
@@ -117,12 +111,18 @@ def solve_chunk(task: ChunkTask, solver: str | CaseSolver) -> dict[str, np.ndarr
 
 
 def _fill(idx, passes, cols, regime, snow_code, ground_code) -> None:
-    for k, pr in enumerate(passes):
-        at = idx + (k,)
-        for _var, attr, arr in cols:
-            v = _get(pr, attr)
-            if arr.dtype.kind == "i":
-                arr[at] = -1 if v is None else int(v)
-            else:
-                arr[at] = _num(v)
-        regime[at] = ground_code if _get(pr, "regime") == "ground" else snow_code
+    """One case's passes into the block: each field's values over the passes in one slice assignment."""
+    passes = list(passes)
+    if not passes:
+        return
+    at = idx + (slice(0, len(passes)),)
+    # a solver returns records of one kind: mappings or objects with attributes (the ABC check once)
+    get = (lambda pr, name: pr.get(name)) if isinstance(passes[0], Mapping) else (
+        lambda pr, name: getattr(pr, name, None))
+    for _var, attr, arr in cols:
+        values = [get(pr, attr) for pr in passes]
+        if arr.dtype.kind == "i":
+            arr[at] = [-1 if v is None else int(v) for v in values]
+        else:
+            arr[at] = [v if type(v) is float else _num(v) for v in values]
+    regime[at] = [ground_code if get(pr, "regime") == "ground" else snow_code for pr in passes]
