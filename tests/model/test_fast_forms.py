@@ -9,7 +9,7 @@ from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
 from snowwheel.solver.equilibrium import entry_from_sinkage
-from snowwheel.solver.pack import pack_parameters
+from snowwheel.solver.pack import pack_parameters, rule as quadrature_rule
 
 TOL = 1e-12
 
@@ -125,3 +125,32 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
         assert g(t_tau - h) > 0.0 >= g(t_tau + h), (snow.name, depth, slip, t_tau)
         checked += 1
     assert checked >= 30
+
+
+def test_the_carried_and_held_s_co_is_the_converged_arc_length():
+    """evaluate's s_co(theta_tau) (held pressure, Eq. 61's s_cop) comes from the integration's own segments,
+    not the scan's panels: equal to the converged arc length to 1e-9 (measured <= 6e-10, where a skid's slowest
+    point lies at theta_max, outside the region's interior), and p(theta_tau) to that s_co."""
+    rng = np.random.default_rng(19)
+    rule = quadrature_rule()
+    checked = 0
+    for _ in range(60):
+        snow = sw.snow_types[f"M{rng.integers(1, 7)}"]
+        depth = rng.uniform(0.03, 0.3)
+        prm, table = pack_parameters(snow=snow, tyre=sw.tyres["trelleborg-4.00-8"], load=1300.0, speed=0.42,
+                                     depth=depth, carried_compression=0.0, first_pass=True)
+        theta_e = entry_from_sinkage(rng.uniform(0.3, 1.0) * min(depth, prm[L.P_RD]), prm)
+        slip = rng.uniform(-0.1, 0.0)
+        out = np.zeros(L.N_OUT)
+        RS.evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
+        t_cs, t_tau, t_max = out[L.O_THCS], out[L.O_THTAU], out[L.O_THMAX]
+        if not t_cs < t_max:
+            continue
+        geo = np.empty(L.N_GEO)
+        RS.contact_geometry(theta_e, prm, geo)
+        s_tau = _arc(t_cs, t_tau, slip, prm, geo, n=1024)
+        assert out[L.O_SCOTAU] == pytest.approx(s_tau, rel=1e-9, abs=1e-15)
+        if t_tau < t_max:
+            assert out[L.O_PTAU] == pytest.approx(RS.pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0], rel=1e-8)
+        checked += 1
+    assert checked >= 40

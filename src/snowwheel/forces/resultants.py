@@ -955,6 +955,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         s_start = prm[P_SCOP]
         first = prm[P_FIRST] > 0.5
         b_coc = prm[P_BCOC]
+        tau_exact = False
         spd = np.empty(n)
         th = np.empty(n)
         jac = np.empty(n)
@@ -965,6 +966,13 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
             if a1 - a0 <= 1e-14:
                 continue
             held = a0 >= t_tau
+            if held and not tau_exact:
+                # s_co(theta_tau) from this rule's own segments (the scan's 8-point panels do not resolve the
+                # slowest point): the pressure held from theta_tau on, and the s_co carried to the next pass
+                tau_exact = True
+                p_tau = pressure_fast_at(t_tau, s_start, slip, prm, geo)[0]
+                out[O_PTAU] = p_tau
+                out[O_SCOTAU] = s_start
             # which end of the segment is a square-root onset of b_co (-1: a0, 1: a1): the b_mu roots, and
             # theta_cs on the first pass (Eq. 26's condition holds with equality there)
             onset = -1 if (first and a0 == t_cs) else 0
@@ -1011,6 +1019,8 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
                 for m in range(n):
                     w += gw[m] * spd[m]
                 s_start += w
+        if not tau_exact:  # no shear failure: s_co at theta_max
+            out[O_SCOTAU] = s_start
         out[O_FZC] = fz
         out[O_FYC] = fy
         out[O_TC] = r * tq
