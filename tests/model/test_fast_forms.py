@@ -93,6 +93,16 @@ def _arc(t0, t1, slip, prm, geo, n=64):
     return sum(RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW) for a, b in zip(edges[:-1], edges[1:]))
 
 
+def _first_pass_state(rng):
+    """A random first-pass state about the equilibria: (snow, depth, prm, table, theta_e, slip)."""
+    snow = sw.snow_types[f"M{rng.integers(1, 7)}"]
+    depth = rng.uniform(0.03, 0.3)
+    prm, table = pack_parameters(snow=snow, tyre=sw.tyres["trelleborg-4.00-8"], load=1300.0, speed=0.42,
+                                 depth=depth, carried_compression=0.0, first_pass=True)
+    theta_e = entry_from_sinkage(rng.uniform(0.3, 1.0) * min(depth, prm[L.P_RD]), prm)
+    return snow, depth, prm, table, theta_e, rng.uniform(-0.1, 0.0)
+
+
 def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
     """refine_shear_limit searches with hermite_arc, then polishes with the exact arc length from the scan
     node before it: Eq. 44's residual with that s_co changes sign within 10 KINK_TOL of theta_tau. (The
@@ -100,14 +110,9 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
     rng = np.random.default_rng(17)
     checked = 0
     for _ in range(60):
-        snow = sw.snow_types[f"M{rng.integers(1, 7)}"]
-        depth = rng.uniform(0.03, 0.3)
-        prm, table = pack_parameters(snow=snow, tyre=sw.tyres["trelleborg-4.00-8"], load=1300.0, speed=0.42,
-                                     depth=depth, carried_compression=0.0, first_pass=True)
+        snow, depth, prm, table, theta_e, slip = _first_pass_state(rng)
         geo = np.empty(L.N_GEO)
-        assert RS.contact_geometry(entry_from_sinkage(rng.uniform(0.3, 1.0) * min(depth, prm[L.P_RD]), prm),
-                                   prm, geo)
-        slip = rng.uniform(-0.1, 0.0)
+        assert RS.contact_geometry(theta_e, prm, geo)
         t_cs = RS.compression_start_angle(slip, prm, geo)
         if not t_cs < geo[1]:
             continue
@@ -135,12 +140,7 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
     rule = quadrature_rule()
     checked = 0
     for _ in range(60):
-        snow = sw.snow_types[f"M{rng.integers(1, 7)}"]
-        depth = rng.uniform(0.03, 0.3)
-        prm, table = pack_parameters(snow=snow, tyre=sw.tyres["trelleborg-4.00-8"], load=1300.0, speed=0.42,
-                                     depth=depth, carried_compression=0.0, first_pass=True)
-        theta_e = entry_from_sinkage(rng.uniform(0.3, 1.0) * min(depth, prm[L.P_RD]), prm)
-        slip = rng.uniform(-0.1, 0.0)
+        _, _, prm, table, theta_e, slip = _first_pass_state(rng)
         out = np.zeros(L.N_OUT)
         RS.evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
         t_cs, t_tau, t_max = out[L.O_THCS], out[L.O_THTAU], out[L.O_THMAX]
