@@ -61,3 +61,35 @@ def test_model_sweep_matches_direct_solves(tmp_path):
     assert s.errors == kinds
     assert kinds.get("invalid_input") == 4  # depth 0.45 m > r_d + r = 0.398 m
     assert s.solved_cases == 12 - sum(kinds.values()) > 0
+
+
+def test_the_batch_kernel_gives_the_numbers_of_solving_case_by_case(tmp_path):
+    """solve_chunk runs the model as one batch kernel per chunk; a wrapper of solve_passes (not the model
+    itself) takes the case-by-case path with the same warm starts: every field, error kind and regime equal,
+    bit for bit, on a chunk with snow, ground, too-deep, invalid and not-converged cases."""
+    from snowwheel.sweeps import load_sweep
+    from snowwheel.sweeps.compute import solve_chunk
+    from snowwheel.sweeps.fields import ERROR_CODE
+    from snowwheel.sweeps.plan import SweepPlan
+
+    def case_by_case(*, guess=None, **kw):
+        return sw.solve_passes(guess=guess, **kw)
+
+    plan = SweepPlan(load_sweep(write_sweep(tmp_path, """
+        passes = 6
+        chunk_cases = 1000
+        [axes]
+        snow = ["M1", "M2", "M6"]
+        depth = [0.05, 0.12, 0.2, 0.3, 0.45]
+        load = [700.0, 1300.0, 2000.0]
+        """)))
+    task = plan.task(0)
+    batch = solve_chunk(task, "model")
+    single = solve_chunk(task, case_by_case)
+    assert batch.keys() == single.keys()
+    for name in batch:
+        assert np.array_equal(batch[name], single[name], equal_nan=batch[name].dtype.kind == "f"), name
+    kinds = set(np.unique(batch["error_kind"]).tolist())
+    assert {ERROR_CODE["none"], ERROR_CODE["too_deep"], ERROR_CODE["invalid_input"],
+            ERROR_CODE["not_converged"]} <= kinds, kinds
+    assert (batch["regime"] == 2).any() and (batch["regime"] == 1).any()  # ground and snow passes

@@ -14,7 +14,7 @@ from ..materials.snow import SnowType
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
 from ..forces.quadrature import DEFAULT_ORDER
-from ..solver.chain import FIRST_SLIP_GUESS, carried_compression, next_snow_depth
+from ..solver.chain import FIRST_SLIP_GUESS
 from ..solver.pack import pack_parameters, rule
 from ..tyre.tyre import Tyre, resolve_tyre
 
@@ -228,7 +228,11 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     if len(jacobian_guess) == 4:
         jac[:, :] = np.reshape(jacobian_guess, (2, 2))
     Eq.solve_pass_kernel(prm, table, R.x, R.w, R.q, options.rtol, slip_guess, z_guess, jac, result, diag, out)
-    return _pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=result, diag=diag,
+    row = np.zeros(Ch.N_RES)
+    row[:5] = result
+    row[Ch.R_DEPTH] = state.depth
+    row[Ch.R_SCOP] = state.carried_compression
+    return _pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=row, diag=diag,
                         out=out, jac=jac)
 
 
@@ -253,38 +257,22 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, load: float, state: SnowState, 
             d = EquilibriumDiagnostics(kind=kind, bracket=(diag[4], diag[6]), residuals=(diag[5], diag[7]),
                                        iterations=n_eval, extra={"sinkage_m": z, "slip": slip})
         raise EquilibriumError(kind, f"pass {state.pass_number}: {msg}", d)
-    theta_e = Eq.entry_from_sinkage(z, prm)  # ``out`` holds the forces at (theta_e, slip)
-    o = out.tolist()  # plain floats: indexing them is cheaper than the array's, and they go into the result
-    if not (all(map(math.isfinite, o)) and math.isfinite(z) and math.isfinite(slip)):
+    f = np.empty(Ch.N_FIELDS)  # ``out`` holds the forces at the returned (z, slip)
+    if not Ch.pass_fields(result, out, prm, load, tyre.bare_track_coefficient, depth_adjustment(tyre), f):
         # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
         raise EquilibriumError("not_converged", f"pass {state.pass_number}: non-finite forces at sinkage {z:.5g} m, "
                                f"slip {slip:.5g}", EquilibriumDiagnostics(kind="not_converged", iterations=n_eval))
-    regime = "ground" if status == Eq.GROUND else "snow"
-    fz = o[Lay.O_FZ]
-    ground_force = max(load - fz, 0.0) if regime == "ground" else 0.0
-    mr = -o[Lay.O_FY]
-    snow_mr = mr - tyre.bare_track_coefficient * load
-    share = (max(0.0, -o[Lay.O_FF]) / snow_mr) if snow_mr > 1e-9 * load else 0.0
-    s_sf = max(state.depth - z, 0.0)
-    diff_b = depth_adjustment(tyre)
-    t_cs, t_max = o[Lay.O_THCS], o[Lay.O_THMAX]
+    values = dict(zip(Ch.FIELDS, f.tolist()))
+    values["iterations"] = n_eval
+    o = out.tolist()
     comps = {"compression_Fz_N": o[Lay.O_FZC], "compression_Fy_N": o[Lay.O_FYC],
              "compression_T_Nm": o[Lay.O_TC], "flow_Fy_N": o[Lay.O_FF], "flow_T_Nm": o[Lay.O_TF],
              "flow_shear_Fy_N": o[Lay.O_FTY], "flow_shear_Fz_N": o[Lay.O_FTZ],
              "flow_shear_T_Nm": o[Lay.O_TT], "internal_Fy_N": o[Lay.O_FR0],
              "internal_T_Nm": o[Lay.O_TR0], "flow_area_m2": o[Lay.O_AF],
              "shear_limit_pressure_Pa": o[Lay.O_PTAU], "flow_pressure_Pa": prm[Lay.P_PF]}
-    return PassResult(
-        pass_number=state.pass_number, regime=regime, entry_angle=theta_e, compression_start_angle=t_cs,
-        shear_limit_angle=o[Lay.O_THTAU], trailing_angle=t_max, slip=slip, sinkage=z, final_length=s_sf,
-        next_depth=next_snow_depth(s_sf, diff_b),
-        carried_compression=carried_compression(o[Lay.O_SCOTAU], diff_b),
-        vertical_force=fz, horizontal_force=o[Lay.O_FY], torque=o[Lay.O_T], motion_resistance=mr,
-        motion_resistance_coefficient=mr / load, flow_resistance_share=share, flow_sector=t_cs - theta_e,
-        compressive_sector=t_max - t_cs, ground_force=ground_force, residual_force=fz + ground_force - load,
-        residual_torque=o[Lay.O_T], iterations=n_eval, depth=state.depth,
-        carried_in=state.carried_compression, components=comps,
-        jacobian=_jacobian_tuple(jac))
+    return PassResult(pass_number=state.pass_number, regime="ground" if status == Eq.GROUND else "snow",
+                      components=comps, jacobian=_jacobian_tuple(jac), **values)
 
 
 def _jacobian_tuple(jac: np.ndarray) -> tuple:

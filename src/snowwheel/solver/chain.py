@@ -12,8 +12,9 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import O_SCOTAU, P_DEPTH, P_FIRST, P_SCOP
-from .equilibrium import GROUND, OK, solve_pass_kernel
+from ..forces.layout import (N_OUT, O_FF, O_FY, O_FZ, O_SCOTAU, O_T, O_THCS, O_THMAX, O_THTAU, P_DEPTH, P_FIRST,
+                             P_LOAD, P_SCOP)
+from .equilibrium import GROUND, OK, entry_from_sinkage, solve_pass_kernel
 
 FIRST_SLIP_GUESS = -0.04  # start of the first pass's solve: a towed wheel skids a few per cent (Table 13 cases)
 PREDICT_SLIP_TREND = 0.6  # share of the last change of slip and z/depth expected again on the next pass
@@ -33,6 +34,7 @@ G_Z = 0
 G_SLIP = 1
 G_JAC = 2
 N_GUESS = 6
+NOT_FINITE = -2  # batch status of a case whose forces were not finite at a returned equilibrium
 
 
 @kernel
@@ -122,4 +124,112 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, guess, res, outs, d
         s_cop = carried_compression(outs[k, O_SCOTAU], diff_b)
         slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
     return n
+
+
+
+# the fields of a solved pass (PassResult's names), as pass_fields derives them
+FIELDS = ("entry_angle", "compression_start_angle", "shear_limit_angle", "trailing_angle", "slip", "sinkage",
+          "final_length", "next_depth", "carried_compression", "vertical_force", "horizontal_force", "torque",
+          "motion_resistance", "motion_resistance_coefficient", "flow_resistance_share", "flow_sector",
+          "compressive_sector", "ground_force", "residual_force", "residual_torque", "iterations", "depth",
+          "carried_in")
+N_FIELDS = len(FIELDS)
+F_GROUND = FIELDS.index("ground_force")
+
+
+@kernel
+def pass_fields(res_row, out_row, prm, load, bare_coefficient, diff_b, f):
+    """The fields of one solved pass (FIELDS order) from its result row and forces into f; False where a
+    force or the solution is not finite (the model left its domain: never a silent NaN)."""
+    z = res_row[R_Z]
+    slip = res_row[R_SLIP]
+    ok = math.isfinite(z) and math.isfinite(slip)
+    for v in out_row:
+        ok = ok and math.isfinite(v)
+    if not ok:
+        return False
+    depth = res_row[R_DEPTH]
+    theta_e = entry_from_sinkage(z, prm)
+    fz = out_row[O_FZ]
+    ground_force = max(load - fz, 0.0) if int(res_row[R_STATUS]) == GROUND else 0.0
+    mr = -out_row[O_FY]
+    snow_mr = mr - bare_coefficient * load
+    s_sf = max(depth - z, 0.0)
+    t_cs = out_row[O_THCS]
+    t_max = out_row[O_THMAX]
+    f[0] = theta_e
+    f[1] = t_cs
+    f[2] = out_row[O_THTAU]
+    f[3] = t_max
+    f[4] = slip
+    f[5] = z
+    f[6] = s_sf
+    f[7] = next_snow_depth(s_sf, diff_b)
+    f[8] = carried_compression(out_row[O_SCOTAU], diff_b)
+    f[9] = fz
+    f[10] = out_row[O_FY]
+    f[11] = out_row[O_T]
+    f[12] = mr
+    f[13] = mr / load
+    f[14] = max(0.0, -out_row[O_FF]) / snow_mr if snow_mr > 1e-9 * load else 0.0
+    f[15] = t_cs - theta_e
+    f[16] = t_max - t_cs
+    f[17] = ground_force
+    f[18] = fz + ground_force - load
+    f[19] = out_row[O_T]
+    f[20] = res_row[R_EVALS]
+    f[21] = depth
+    f[22] = res_row[R_SCOP]
+    return True
+
+
+@kernel
+def solve_cases_kernel(prms, tables, table_rows, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid, fields,
+                       regimes, status):
+    """A batch of cases (rows of prms, each packed for its first pass), each with fields.shape[1] passes:
+    solve_chain_kernel per case, each case started from the last case that solved all its passes (a
+    neighbour in the sweep grid). Fills fields (cases x passes x N_FIELDS) and regimes (OK or GROUND) of
+    every case that solved; status per case: OK, or the error status of its failing pass (NOT_FINITE where
+    a force was not finite). Cases with valid False are skipped."""
+    n_cases = prms.shape[0]
+    n_passes = fields.shape[1]
+    guess = np.full((n_passes, N_GUESS), np.nan)
+    res = np.zeros((n_passes, N_RES))
+    outs = np.zeros((n_passes, N_OUT))
+    diags = np.zeros((n_passes, 8))
+    jacs = np.empty((n_passes, 4))
+    f = np.empty(N_FIELDS)
+    for c in range(n_cases):
+        if not valid[c]:
+            continue
+        prm = prms[c].copy()
+        table = tables[c, :table_rows[c]]
+        jacs[:, :] = np.nan
+        done = solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_bs[c], guess, res, outs, diags, jacs)
+        last = int(res[done - 1, R_STATUS])
+        if last != OK and last != GROUND:
+            status[c] = last
+            continue
+        load = prm[P_LOAD]
+        finite = True
+        for k in range(n_passes):
+            prm[P_DEPTH] = res[k, R_DEPTH]
+            if not pass_fields(res[k], outs[k], prm, load, bare_coefficients[c], diff_bs[c], f):
+                finite = False
+                break
+            fields[c, k, :] = f
+            regimes[c, k] = int(res[k, R_STATUS])
+        if not finite:
+            fields[c, :, :] = np.nan
+            regimes[c, :] = -1
+            status[c] = NOT_FINITE
+            continue
+        status[c] = OK
+        for k in range(n_passes):  # the next case starts from this one (its snow-regime passes)
+            snow = int(res[k, R_STATUS]) == OK
+            guess[k, G_Z] = res[k, R_Z] if snow else np.nan
+            guess[k, G_SLIP] = res[k, R_SLIP]
+            for m in range(4):
+                guess[k, G_JAC + m] = jacs[k, m]
+    return n_cases
 

@@ -81,9 +81,17 @@ def empty_block(shape: tuple[int, ...], passes: int) -> dict[str, np.ndarray]:
 
 
 def solve_chunk(task: ChunkTask, solver: str | CaseSolver) -> dict[str, np.ndarray]:
-    """Solve all cases of ``task``; a case without equilibrium gets its error kind and NaN fields."""
+    """Solve all cases of ``task``; a case without equilibrium gets its error kind and NaN fields.
+
+    The model (snowwheel.solve_passes) runs as one batch kernel per chunk (solve_model_chunk); any other
+    solver case by case.
+    """
     fn = resolve_solver(solver)
     out = empty_block(task.block_shape, task.passes)
+    from ..passes.run import solve_passes
+    if fn is solve_passes:
+        solve_model_chunk(task, out)
+        return out
     cols = [(f.var, f.attr, out[f.var]) for f in PASS_FIELDS]
     regime, err = out["regime"], out["error_kind"]
     snow_code, ground_code = REGIME_CODE["snow"], REGIME_CODE["ground"]
@@ -108,6 +116,73 @@ def solve_chunk(task: ChunkTask, solver: str | CaseSolver) -> dict[str, np.ndarr
             continue
         _fill(idx, getattr(res, "passes", res), cols, regime, snow_code, ground_code)
     return out
+
+
+def solve_model_chunk(task: ChunkTask, out: dict[str, np.ndarray]) -> None:
+    """The model's cases of ``task`` in one call of the batch kernel (solver.chain.solve_cases_kernel): each
+    case checked and packed here, solved in compiled code from the last solved case (as solve_passes with
+    ``guess`` does it), its fields written into the block ``out`` (from empty_block) at once. The same
+    numbers as solving case by case with solve_passes(guess=...)."""
+    from ..passes.run import _ERROR_KINDS, SolverOptions, _check_case, depth_adjustment
+    from ..solver import chain as Ch
+    from ..solver.equilibrium import GROUND, OK
+    from ..solver.pack import pack_parameters, rule
+
+    cases = [params for _, params in task.cases()]  # C order: case c is the block's flat index c
+    n, n_passes = len(cases), task.passes
+    err = out["error_kind"].reshape(n)
+    valid = np.zeros(n, dtype=np.bool_)
+    prms: list[np.ndarray] = []
+    tables: list[np.ndarray] = []
+    diff_b = np.zeros(n)
+    bare = np.zeros(n)
+    cache: dict = {}
+    for c, params in enumerate(cases):
+        tyre = params["tyre"]
+        load = params.get("load", tyre.nominal_load)
+        speed = params.get("speed", tyre.nominal_speed)
+        try:
+            _check_case(tyre, load, speed, params["depth"])
+            prm, table = pack_parameters(snow=_material(params, cache), tyre=tyre, load=load, speed=speed,
+                                         depth=params["depth"], carried_compression=0.0, first_pass=True)
+        except InputError:  # e.g. deeper than the tyre's r_d + r: outside the model's range
+            err[c] = ERROR_CODE["invalid_input"]
+            prms.append(np.zeros(0))
+            tables.append(np.zeros((0, 4)))
+            continue
+        valid[c] = True
+        prms.append(prm)
+        tables.append(table)
+        diff_b[c] = depth_adjustment(tyre)
+        bare[c] = tyre.bare_track_coefficient
+    if not valid.any():
+        return
+    width = max(len(p) for p in prms)
+    rows = max(len(t) for t in tables)
+    prm_arr = np.zeros((n, width))
+    table_arr = np.zeros((n, max(rows, 1), 4))
+    table_rows = np.zeros(n, dtype=np.int64)
+    for c in np.flatnonzero(valid):
+        prm_arr[c, :len(prms[c])] = prms[c]
+        table_arr[c, :len(tables[c])] = tables[c]
+        table_rows[c] = len(tables[c])
+    fields = np.full((n, n_passes, Ch.N_FIELDS), np.nan)
+    regimes = np.full((n, n_passes), -1, dtype=np.int64)
+    status = np.full(n, OK, dtype=np.int64)
+    options = SolverOptions()
+    R = rule(options.quadrature_order)
+    Ch.solve_cases_kernel(prm_arr, table_arr, table_rows, R.x, R.w, R.q, options.rtol, diff_b, bare, valid,
+                          fields, regimes, status)
+    solved = valid & (status == OK)
+    for c in np.flatnonzero(valid & (status != OK)):
+        kind = "not_converged" if status[c] == Ch.NOT_FINITE else _ERROR_KINDS[int(status[c])]
+        err[c] = error_code(kind)
+    for f in PASS_FIELDS:
+        block = out[f.var].reshape(n, n_passes)
+        values = fields[solved, :, Ch.FIELDS.index(f.attr)]
+        block[solved] = values.astype(block.dtype) if block.dtype.kind == "i" else values
+    out["regime"].reshape(n, n_passes)[solved] = np.where(regimes[solved] == GROUND, REGIME_CODE["ground"],
+                                                          REGIME_CODE["snow"])
 
 
 def _fill(idx, passes, cols, regime, snow_code, ground_code) -> None:
