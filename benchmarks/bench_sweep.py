@@ -176,7 +176,9 @@ def main() -> None:
     print(f"  1- and 2-worker results identical: {'yes' if same else 'NO (the model is not deterministic across processes)'}")
     eff = rates[2] / (2 * rates[1])
     print(f"  speed-up 2 vs 1 workers       : {rates[2] / rates[1]:9.2f} x   scaling efficiency {eff:.0%}")
-    print(f"  per core vs target 5000/s     : {rates[1] / 5000:9.1%} of the target (1 worker)")
+    print(f"  batch kernel vs 5000/s/core   : {r0 / 5000:9.1%} of the target (in-process: the model's batch kernel"
+          f" on one core)")
+    print(f"  sweep per worker vs 5000/s    : {rates[1] / 5000:9.1%} (1 worker: kernel + Dask + durable store writes)")
     if a.million == "none":
         return
     mfile = tmp / "million.toml"
@@ -189,8 +191,9 @@ def main() -> None:
         t0 = time.perf_counter()
         s = run_sweep(mfile, out, solver=a.million, workers=a.million_workers, overwrite=True, progress=sys.stderr.isatty())
         wall = time.perf_counter() - t0
-    print(f"  wall time {wall:.1f} s (cluster start included), {s.pass_solves / wall:,.0f} pass-solves/s,"
-          f" {s.chunks_computed} chunks, errors {s.errors}, ground cases {s.ground_cases}")
+    print(f"  wall time {wall:.1f} s (cluster start included), {s.pass_solves / wall:,.0f} pass-solves/s"
+          f" ({s.pass_solves / wall / a.million_workers:,.0f} per worker), {s.chunks_computed} chunks,"
+          f" errors {s.errors}, ground cases {s.ground_cases}")
     print(f"  peak memory (this process + workers): {mem.peak_mib:.0f} MiB")
     print("  memory over the run (s, MiB): " + ", ".join(f"({t:.0f}, {m:.0f})" for t, m in mem.profile()))
     size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file())
