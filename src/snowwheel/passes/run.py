@@ -232,19 +232,24 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     row[:5] = result
     row[Ch.R_DEPTH] = state.depth
     row[Ch.R_SCOP] = state.carried_compression
-    return _pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=row, diag=diag,
-                        out=out, jac=jac)
+    fields = np.full(Ch.N_FIELDS, np.nan)
+    if int(row[Ch.R_STATUS]) in (Eq.OK, Eq.GROUND) and not Ch.pass_fields(
+            row, out, prm, load, tyre.bare_track_coefficient, depth_adjustment(tyre), fields):
+        row[Ch.R_STATUS] = Ch.NOT_FINITE
+    return _pass_result(prm, tyre=tyre, pass_number=state.pass_number, options=options, result=row, diag=diag,
+                        out=out, jac=jac, fields=fields)
 
 
-def _pass_result(prm: np.ndarray, *, tyre: Tyre, load: float, state: SnowState, options: SolverOptions,
-                 result: np.ndarray, diag: np.ndarray, out: np.ndarray, jac: np.ndarray) -> PassResult:
-    """The PassResult of one solved pass from the kernel's outputs, or its typed EquilibriumError."""
-    z, slip, status, n_eval = result[:4].tolist()
+def _pass_result(prm: np.ndarray, *, tyre: Tyre, pass_number: int, options: SolverOptions, result: np.ndarray,
+                 diag: np.ndarray, out: np.ndarray, jac: np.ndarray, fields: np.ndarray) -> PassResult:
+    """The PassResult of one solved pass from the kernel's outputs (its result row, bracket diagnostics,
+    forces, Jacobian and solver.chain.pass_fields), or its typed EquilibriumError."""
+    z, slip, status, n_eval, _, depth, _ = result.tolist()
     status, n_eval = int(status), int(n_eval)
     if status in _ERROR_KINDS:
         kind = _ERROR_KINDS[status]
         if status == Eq.TOO_DEEP:
-            msg = (f"the snow ({state.depth:.4g} m) is deeper than the wheel can sink into (theta_e would fall "
+            msg = (f"the snow ({depth:.4g} m) is deeper than the wheel can sink into (theta_e would fall "
                    f"below 3*pi/2 at sinkage {tyre.deflected_radius:.4g} m) and F_z < W there")
             d = EquilibriumDiagnostics(kind=kind, bracket=(diag[4], diag[4]), residuals=(diag[5], diag[5]),
                                        iterations=n_eval, extra={"sinkage_m": z})
@@ -256,13 +261,12 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, load: float, state: SnowState, 
             msg = f"the load balance did not converge to rtol={options.rtol:g}"
             d = EquilibriumDiagnostics(kind=kind, bracket=(diag[4], diag[6]), residuals=(diag[5], diag[7]),
                                        iterations=n_eval, extra={"sinkage_m": z, "slip": slip})
-        raise EquilibriumError(kind, f"pass {state.pass_number}: {msg}", d)
-    f = np.empty(Ch.N_FIELDS)  # ``out`` holds the forces at the returned (z, slip)
-    if not Ch.pass_fields(result, out, prm, load, tyre.bare_track_coefficient, depth_adjustment(tyre), f):
+        raise EquilibriumError(kind, f"pass {pass_number}: {msg}", d)
+    if status == Ch.NOT_FINITE:
         # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
-        raise EquilibriumError("not_converged", f"pass {state.pass_number}: non-finite forces at sinkage {z:.5g} m, "
+        raise EquilibriumError("not_converged", f"pass {pass_number}: non-finite forces at sinkage {z:.5g} m, "
                                f"slip {slip:.5g}", EquilibriumDiagnostics(kind="not_converged", iterations=n_eval))
-    values = dict(zip(Ch.FIELDS, f.tolist()))
+    values = dict(zip(Ch.FIELDS, fields.tolist()))
     values["iterations"] = n_eval
     o = out.tolist()
     comps = {"compression_Fz_N": o[Lay.O_FZC], "compression_Fy_N": o[Lay.O_FYC],
@@ -271,7 +275,7 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, load: float, state: SnowState, 
              "flow_shear_T_Nm": o[Lay.O_TT], "internal_Fy_N": o[Lay.O_FR0],
              "internal_T_Nm": o[Lay.O_TR0], "flow_area_m2": o[Lay.O_AF],
              "shear_limit_pressure_Pa": o[Lay.O_PTAU], "flow_pressure_Pa": prm[Lay.P_PF]}
-    return PassResult(pass_number=state.pass_number, regime="ground" if status == Eq.GROUND else "snow",
+    return PassResult(pass_number=pass_number, regime="ground" if status == Eq.GROUND else "snow",
                       components=comps, jacobian=_jacobian_tuple(jac), **values)
 
 
@@ -314,17 +318,14 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     diags = np.zeros((n, 8))
     jacs = np.full((n, 4), np.nan)
     R = rule(options.quadrature_order)
-    done = Ch.solve_chain_kernel(prm, table, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre), seed, res, outs,
-                                 diags, jacs)
+    fields = np.full((n, Ch.N_FIELDS), np.nan)
+    done = Ch.solve_chain_kernel(prm, table, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre),
+                                 tyre.bare_track_coefficient, seed, res, outs, diags, jacs, fields)
     out: list[PassResult] = []
     for k in range(done):
-        prm[Lay.P_DEPTH] = res[k, Ch.R_DEPTH]
-        prm[Lay.P_SCOP] = res[k, Ch.R_SCOP]
-        state = SnowState(depth=float(res[k, Ch.R_DEPTH]), carried_compression=float(res[k, Ch.R_SCOP]),
-                          pass_number=k + 1)
         try:
-            out.append(_pass_result(prm, tyre=tyre, load=load, state=state, options=options, result=res[k],
-                                    diag=diags[k], out=outs[k], jac=jacs[k]))
+            out.append(_pass_result(prm, tyre=tyre, pass_number=k + 1, options=options, result=res[k],
+                                    diag=diags[k], out=outs[k], jac=jacs[k], fields=fields[k]))
         except EquilibriumError as exc:
             exc.partial = tuple(out)  # the passes solved before the failing one
             raise

@@ -68,65 +68,6 @@ def predict(res, k, depth):
     return depth * min(max(ratio, 0.0), 1.0), slip
 
 
-@kernel
-def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, guess, res, outs, diags, jacs):
-    """Solve len(res) passes over the snow of ``prm`` (packed for the first pass); returns how many were
-    attempted (the last one failed where its status is an error).
-
-    guess (passes x N_GUESS): a neighbouring case's z, slip and Jacobian per pass (z NaN: none). Rows
-    out: res (N_RES columns), outs (the forces at each equilibrium, N_OUT), diags (bracket diagnostics),
-    jacs (the Jacobian each pass ended with, NaN where none). Starts: the guess; else, from pass 3 on
-    with the two before in the snow regime, their trends (predict) and the last Jacobian, its z column
-    scaled by the depth ratio; else the load balance at FIRST_SLIP_GUESS (pass 1),
-    SECOND_SLIP_RATIO x the first pass's slip (pass 2) or the last pass's slip.
-    """
-    n = res.shape[0]
-    depth = prm[P_DEPTH]
-    s_cop = prm[P_SCOP]
-    slip = FIRST_SLIP_GUESS
-    jac = np.empty((2, 2))
-    result = np.empty(5)
-    for k in range(n):
-        prm[P_DEPTH] = depth
-        prm[P_SCOP] = s_cop
-        prm[P_FIRST] = 1.0 if k == 0 and s_cop == 0.0 else 0.0
-        z_guess = 0.0
-        jac[:, :] = np.nan
-        if math.isfinite(guess[k, G_Z]):
-            z_guess = guess[k, G_Z]
-            slip = guess[k, G_SLIP]
-            jac[0, 0] = guess[k, G_JAC]
-            jac[0, 1] = guess[k, G_JAC + 1]
-            jac[1, 0] = guess[k, G_JAC + 2]
-            jac[1, 1] = guess[k, G_JAC + 3]
-        elif k >= 2 and res[k - 1, R_STATUS] == OK and res[k - 2, R_STATUS] == OK:
-            z_guess, slip = predict(res, k, depth)
-            scale = res[k - 1, R_DEPTH] / depth  # the residuals change with z / depth
-            jac[0, 0] = jacs[k - 1, 0] * scale
-            jac[0, 1] = jacs[k - 1, 1]
-            jac[1, 0] = jacs[k - 1, 2] * scale
-            jac[1, 1] = jacs[k - 1, 3]
-        solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
-        for c in range(5):
-            res[k, c] = result[c]
-        res[k, R_DEPTH] = depth
-        res[k, R_SCOP] = s_cop
-        jacs[k, 0] = jac[0, 0]
-        jacs[k, 1] = jac[0, 1]
-        jacs[k, 2] = jac[1, 0]
-        jacs[k, 3] = jac[1, 1]
-        status = int(result[2])
-        if status != OK and status != GROUND:
-            return k + 1
-        z = result[0]
-        s_sf = max(depth - z, 0.0)
-        depth = next_snow_depth(s_sf, diff_b)
-        s_cop = carried_compression(outs[k, O_SCOTAU], diff_b)
-        slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
-    return n
-
-
-
 # the fields of a solved pass (PassResult's names), as pass_fields derives them
 FIELDS = ("entry_angle", "compression_start_angle", "shear_limit_angle", "trailing_angle", "slip", "sinkage",
           "final_length", "next_depth", "carried_compression", "vertical_force", "horizontal_force", "torque",
@@ -184,6 +125,69 @@ def pass_fields(res_row, out_row, prm, load, bare_coefficient, diff_b, f):
 
 
 @kernel
+def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, guess, res, outs, diags, jacs,
+                       fields):
+    """Solve len(res) passes over the snow of ``prm`` (packed for the first pass); returns how many were
+    attempted (the last one failed where its status is an error, NOT_FINITE where a force was not finite).
+
+    guess (passes x N_GUESS): a neighbouring case's z, slip and Jacobian per pass (z NaN: none). Rows
+    out: res (N_RES columns), outs (the forces at each equilibrium, N_OUT), diags (bracket diagnostics),
+    jacs (the Jacobian each pass ended with, NaN where none), fields (pass_fields, N_FIELDS). Starts: the guess; else, from pass 3 on
+    with the two before in the snow regime, their trends (predict) and the last Jacobian, its z column
+    scaled by the depth ratio; else the load balance at FIRST_SLIP_GUESS (pass 1),
+    SECOND_SLIP_RATIO x the first pass's slip (pass 2) or the last pass's slip.
+    """
+    n = res.shape[0]
+    depth = prm[P_DEPTH]
+    s_cop = prm[P_SCOP]
+    slip = FIRST_SLIP_GUESS
+    jac = np.empty((2, 2))
+    result = np.empty(5)
+    for k in range(n):
+        prm[P_DEPTH] = depth
+        prm[P_SCOP] = s_cop
+        prm[P_FIRST] = 1.0 if k == 0 and s_cop == 0.0 else 0.0
+        z_guess = 0.0
+        jac[:, :] = np.nan
+        if math.isfinite(guess[k, G_Z]):
+            z_guess = guess[k, G_Z]
+            slip = guess[k, G_SLIP]
+            jac[0, 0] = guess[k, G_JAC]
+            jac[0, 1] = guess[k, G_JAC + 1]
+            jac[1, 0] = guess[k, G_JAC + 2]
+            jac[1, 1] = guess[k, G_JAC + 3]
+        elif k >= 2 and res[k - 1, R_STATUS] == OK and res[k - 2, R_STATUS] == OK:
+            z_guess, slip = predict(res, k, depth)
+            scale = res[k - 1, R_DEPTH] / depth  # the residuals change with z / depth
+            jac[0, 0] = jacs[k - 1, 0] * scale
+            jac[0, 1] = jacs[k - 1, 1]
+            jac[1, 0] = jacs[k - 1, 2] * scale
+            jac[1, 1] = jacs[k - 1, 3]
+        solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
+        for c in range(5):
+            res[k, c] = result[c]
+        res[k, R_DEPTH] = depth
+        res[k, R_SCOP] = s_cop
+        jacs[k, 0] = jac[0, 0]
+        jacs[k, 1] = jac[0, 1]
+        jacs[k, 2] = jac[1, 0]
+        jacs[k, 3] = jac[1, 1]
+        status = int(result[2])
+        if status != OK and status != GROUND:
+            return k + 1
+        if not pass_fields(res[k], outs[k], prm, prm[P_LOAD], bare_coefficient, diff_b, fields[k]):
+            res[k, R_STATUS] = NOT_FINITE
+            return k + 1
+        z = result[0]
+        s_sf = max(depth - z, 0.0)
+        depth = next_snow_depth(s_sf, diff_b)
+        s_cop = carried_compression(outs[k, O_SCOTAU], diff_b)
+        slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
+    return n
+
+
+
+@kernel
 def solve_cases_kernel(prms, tables, table_rows, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid, fields,
                        regimes, status):
     """A batch of cases (rows of prms, each packed for its first pass), each with fields.shape[1] passes:
@@ -198,32 +202,22 @@ def solve_cases_kernel(prms, tables, table_rows, gx, gw, gq, rtol, diff_bs, bare
     outs = np.zeros((n_passes, N_OUT))
     diags = np.zeros((n_passes, 8))
     jacs = np.empty((n_passes, 4))
-    f = np.empty(N_FIELDS)
+    f = np.empty((n_passes, N_FIELDS))
     for c in range(n_cases):
         if not valid[c]:
             continue
         prm = prms[c].copy()
         table = tables[c, :table_rows[c]]
         jacs[:, :] = np.nan
-        done = solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_bs[c], guess, res, outs, diags, jacs)
+        done = solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_bs[c], bare_coefficients[c], guess, res, outs,
+                                  diags, jacs, f)
         last = int(res[done - 1, R_STATUS])
         if last != OK and last != GROUND:
-            status[c] = last
+            status[c] = last  # a case without equilibrium keeps no passes (NaN fields)
             continue
-        load = prm[P_LOAD]
-        finite = True
+        fields[c, :, :] = f
         for k in range(n_passes):
-            prm[P_DEPTH] = res[k, R_DEPTH]
-            if not pass_fields(res[k], outs[k], prm, load, bare_coefficients[c], diff_bs[c], f):
-                finite = False
-                break
-            fields[c, k, :] = f
             regimes[c, k] = int(res[k, R_STATUS])
-        if not finite:
-            fields[c, :, :] = np.nan
-            regimes[c, :] = -1
-            status[c] = NOT_FINITE
-            continue
         status[c] = OK
         for k in range(n_passes):  # the next case starts from this one (its snow-regime passes)
             snow = int(res[k, R_STATUS]) == OK
