@@ -160,6 +160,26 @@ def test_a_failing_pass_keeps_the_passes_before_it():
     assert lo < -1.0 and hi > 1.0  # both ends of the collapsed bracket miss the 1.3e-3 N tolerance
 
 
+def test_a_non_finite_force_is_an_error_not_a_silent_nan():
+    from snowwheel.passes.run import _pass_result
+    from snowwheel.solver import chain as Ch
+    tyre = sw.tyres["trelleborg-4.00-8"]
+    prm, _ = pack_parameters(snow=sw.snow_types["M1"], tyre=tyre, load=1300.0, speed=0.42, depth=0.15,
+                             carried_compression=0.0, first_pass=True)
+    row = np.zeros(Ch.N_RES)
+    row[Ch.R_Z], row[Ch.R_SLIP], row[Ch.R_DEPTH] = 0.13, -0.04, 0.15
+    out = np.zeros(L.N_OUT)
+    fields = np.zeros(Ch.N_FIELDS)
+    assert Ch.pass_fields(row, out, prm, 1300.0, 0.04, 0.01, fields)
+    out[L.O_FY] = np.nan
+    assert not Ch.pass_fields(row, out, prm, 1300.0, 0.04, 0.01, fields)
+    row[Ch.R_STATUS] = Ch.NOT_FINITE
+    with pytest.raises(sw.EquilibriumError) as ei:
+        _pass_result(prm, tyre=tyre, pass_number=1, options=SolverOptions(), result=row, diag=np.zeros(8), out=out,
+                     jac=np.full(4, np.nan), fields=fields)
+    assert ei.value.kind == "not_converged" and "non-finite" in str(ei.value)
+
+
 def test_too_deep_raises_a_typed_error_with_diagnostics():
     with pytest.raises(sw.EquilibriumError) as ei:
         sw.solve_passes(snow="M1", depth=0.39, load=6000.0, passes=1)
