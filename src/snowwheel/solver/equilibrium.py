@@ -2,7 +2,7 @@
 
 Fast path: Newton's method on (z, i) with a forward-difference Jacobian and Broyden updates,
 started from a neighbouring solution or from the load balance at the guessed slip; it accepts
-only a point where both residuals are below rtol/10. Robust path (whatever Newton does not
+only a point where both residuals are below rtol/2. Robust path (whatever Newton does not
 settle, the ground and too-deep regimes): T(i) = 0 nested inside F_z(z) = W, both bracketed by
 stepping and solved with Brent's method. Everything runs inside compiled code; status codes
 come back to the Python layer (passes/), which raises the typed errors.
@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import N_OUT, O_FZ, O_T, P_LOAD, P_R, P_RD, P_DEPTH
+from ..forces.layout import N_OUT, O_FZ, O_T, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD
 from ..forces.resultants import evaluate, falsi_point, falsi_start, falsi_update
 
 TWO_PI = 2.0 * math.pi
@@ -49,7 +49,8 @@ JUMP_MARGIN = 100.0
 START_ITERATIONS = 8    # secant steps of the Newton start in sinkage ...
 START_MARGIN = 0.02     # ... to this share of W
 START_POWER = 4.0       # F_z ~ z^START_POWER for the start's first step, and wherever a secant's power ...
-START_POWER_MIN = 0.2   # ... falls outside (START_POWER_MIN, START_POWER_MAX)
+START_POWER_MIN = 0.2   # ... falls outside (START_POWER_MIN, START_POWER_MAX); on virgin snow near z_max
+START_POWER_LATER = 1.6  # ... and on compacted snow (later passes: 1.4-1.7 from z_max on M1 and M5)
 START_POWER_MAX = 20.0
 DEEP_START = 0.97       # Newton start (share of the deepest sinkage) where that only just fails the load ...
 DEEP_MARGIN = 0.2       # ... by less than this share of W
@@ -271,7 +272,7 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, jac_io,
 
     Fast path: a 2-D Newton-Broyden iteration on (z, i) from the guess (a neighbouring case's solution or
     the last pass's prediction) or, without one, from the load balance at the guessed slip; it only returns
-    a point where both residuals are below rtol/10. Whatever it cannot settle goes to the robust nested
+    a point where both residuals are below rtol/2. Whatever it cannot settle goes to the robust nested
     brackets (robust_solve). jac_io (2 x 2): in, the Jacobian of the scaled residuals to start a guess with
     (the neighbour's or last pass's, as it ended; NaN: none, a forward difference is taken); out, the
     Jacobian where the fast path settled a snow-regime point, NaN otherwise.
@@ -352,15 +353,16 @@ def start_sinkage(zmax, slip, ctx, f, jac):
     t0 = f[1]
     xp = 0.0
     yp = 0.0
-    z1 = zmax * math.exp(-y0 / START_POWER)
+    p0 = START_POWER if ctx[0][P_FIRST] > 0.5 else START_POWER_LATER
+    z1 = zmax * math.exp(-y0 / p0)
     for k in range(START_ITERATIONS):
         if not scaled_residuals(z1, slip, ctx, f):
             return 0.0
         x1 = math.log(z1)
         y1 = math.log1p(f[0]) if f[0] > -1.0 else -math.inf
-        power = (y1 - y0) / (x1 - x0) if x1 != x0 else START_POWER
+        power = (y1 - y0) / (x1 - x0) if x1 != x0 else p0
         if not START_POWER_MIN < power < START_POWER_MAX:
-            power = START_POWER
+            power = p0
         if abs(f[0]) < START_MARGIN:
             jac[0, 0] = power * (1.0 + f[0]) / z1
             jac[1, 0] = (f[1] - t0) / (z1 - math.exp(x0))
@@ -438,7 +440,7 @@ def slip_column(z, sl, f, ctx, jac):
 def newton_solve(z0, slip0, zmax, ctx, rtol, result, f, jac):
     """F_z = W, T = 0 by Newton's method on (z, i): forward-difference Jacobian, Broyden updates, step halving.
 
-    True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
+    True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/2); False if it does
     not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
     f and jac (2 and 2 x 2) are work arrays; jac ends as the last Broyden estimate.
     """
@@ -575,8 +577,8 @@ def deepest_settles(zmax, slip0, ctx, rtol, result):
 
 @kernel
 def newton_tolerance(rtol):
-    """Tolerance of the scaled residuals on the fast path: rtol/10 (rtol itself below 1e-10)."""
-    return 0.1 * rtol if rtol >= 1e-10 else rtol
+    """Tolerance of the scaled residuals on the fast path: rtol/2, a margin for round-off in the residuals."""
+    return 0.5 * rtol
 
 
 @kernel
