@@ -2,7 +2,7 @@
 
 Fast path: Newton's method on (z, i) with a forward-difference Jacobian and Broyden updates,
 started from a neighbouring solution or from the load balance at the guessed slip; it accepts
-only a point where both residuals are below rtol/2. Robust path (whatever Newton does not
+only a point where both residuals are below rtol/10. Robust path (whatever Newton does not
 settle, the ground and too-deep regimes): T(i) = 0 nested inside F_z(z) = W, both bracketed by
 stepping and solved with Brent's method. Everything runs inside compiled code; status codes
 come back to the Python layer (passes/), which raises the typed errors.
@@ -272,7 +272,7 @@ def solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip_guess, z_guess, jac_io,
 
     Fast path: a 2-D Newton-Broyden iteration on (z, i) from the guess (a neighbouring case's solution or
     the last pass's prediction) or, without one, from the load balance at the guessed slip; it only returns
-    a point where both residuals are below rtol/2. Whatever it cannot settle goes to the robust nested
+    a point where both residuals are below rtol/10. Whatever it cannot settle goes to the robust nested
     brackets (robust_solve). jac_io (2 x 2): in, the Jacobian of the scaled residuals to start a guess with
     (the neighbour's or last pass's, as it ended; NaN: none, a forward difference is taken); out, the
     Jacobian where the fast path settled a snow-regime point, NaN otherwise.
@@ -440,7 +440,7 @@ def slip_column(z, sl, f, ctx, jac):
 def newton_solve(z0, slip0, zmax, ctx, rtol, result, f, jac):
     """F_z = W, T = 0 by Newton's method on (z, i): forward-difference Jacobian, Broyden updates, step halving.
 
-    True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/2); False if it does
+    True with result = (z, slip, OK) and ``out`` at the root (both residuals <= rtol/10); False if it does
     not settle within NEWTON_ITERATIONS steps or leaves the admissible box 0 < z <= zmax, |i| < SLIP_LIMIT.
     f and jac (2 and 2 x 2) are work arrays; jac ends as the last Broyden estimate.
     """
@@ -577,8 +577,9 @@ def deepest_settles(zmax, slip0, ctx, rtol, result):
 
 @kernel
 def newton_tolerance(rtol):
-    """Tolerance of the scaled residuals on the fast path: rtol/2, a margin for round-off in the residuals."""
-    return 0.5 * rtol
+    """Tolerance of the scaled residuals on the fast path: rtol/10 (rtol itself below 1e-10), so that
+    equilibria found from different starts agree to ~1e-6 in every field, not only in the residuals."""
+    return 0.1 * rtol if rtol >= 1e-10 else rtol
 
 
 @kernel
