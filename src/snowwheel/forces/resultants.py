@@ -906,7 +906,7 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         scan = np.empty((N_DETECT * DX.shape[0] + 2, N_SCAN_COLUMNS))
         t_tau, s_tau, ns = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         out[O_THTAU] = t_tau
-        out[O_SCOTAU] = s_tau
+        # the scan's s_co(theta_tau) places the width switches; the held p and s_co come from the segments
         p_tau = pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0] if t_tau < tm else 0.0
         out[O_PTAU] = p_tau
         # breakpoints

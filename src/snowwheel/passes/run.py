@@ -187,8 +187,9 @@ def _check_case(tyre: Tyre, load: float, speed: float, depth: float) -> None:
                 unit="m (up to r_d + r of the tyre)")
 
 
+# the error kind of each failing solver status (a non-finite force at a returned point: not converged)
 _ERROR_KINDS = {Eq.NO_TORQUE_BALANCE: "no_torque_balance", Eq.NO_LOAD_BALANCE: "no_load_balance",
-                Eq.NOT_CONVERGED: "not_converged", Eq.TOO_DEEP: "too_deep"}
+                Eq.NOT_CONVERGED: "not_converged", Eq.TOO_DEEP: "too_deep", Ch.NOT_FINITE: "not_converged"}
 
 
 def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: SnowState,
@@ -218,7 +219,7 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     """solve_pass on inputs already checked and packed (``prm`` gets the state's depth, s_cop, first-pass flag)."""
     prm[Lay.P_DEPTH] = state.depth
     prm[Lay.P_SCOP] = state.carried_compression
-    prm[Lay.P_FIRST] = 1.0 if state.pass_number == 1 and state.carried_compression == 0.0 else 0.0
+    prm[Lay.P_FIRST] = Ch.first_pass_flag(state.pass_number, state.carried_compression)
     R = rule(options.quadrature_order)
     result = np.zeros(5)
     diag = np.zeros(8)
@@ -246,6 +247,10 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, pass_number: int, options: Solv
     forces, Jacobian and solver.chain.pass_fields), or its typed EquilibriumError."""
     z, slip, status, n_eval, _, depth, _ = result.tolist()
     status, n_eval = int(status), int(n_eval)
+    if status == Ch.NOT_FINITE:
+        # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
+        raise EquilibriumError("not_converged", f"pass {pass_number}: non-finite forces at sinkage {z:.5g} m, "
+                               f"slip {slip:.5g}", EquilibriumDiagnostics(kind="not_converged", iterations=n_eval))
     if status in _ERROR_KINDS:
         kind = _ERROR_KINDS[status]
         if status == Eq.TOO_DEEP:
@@ -262,10 +267,6 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, pass_number: int, options: Solv
             d = EquilibriumDiagnostics(kind=kind, bracket=(diag[4], diag[6]), residuals=(diag[5], diag[7]),
                                        iterations=n_eval, extra={"sinkage_m": z, "slip": slip})
         raise EquilibriumError(kind, f"pass {pass_number}: {msg}", d)
-    if status == Ch.NOT_FINITE:
-        # never a silent NaN: a non-finite force means the model left its domain at this equilibrium
-        raise EquilibriumError("not_converged", f"pass {pass_number}: non-finite forces at sinkage {z:.5g} m, "
-                               f"slip {slip:.5g}", EquilibriumDiagnostics(kind="not_converged", iterations=n_eval))
     values = dict(zip(Ch.FIELDS, fields.tolist()))
     values["iterations"] = n_eval
     o = out.tolist()

@@ -50,6 +50,13 @@ def carried_compression(s_co_tau, diff_b):
 
 
 @kernel
+def first_pass_flag(pass_number, s_cop):
+    """P_FIRST of the packed parameters: 1 on virgin snow (pass 1, nothing carried in: Eq. 55-57 with the
+    variable width), 0 on compacted snow (Eq. 62-64 with b_coc)."""
+    return 1.0 if pass_number == 1 and s_cop == 0.0 else 0.0
+
+
+@kernel
 def predict(res, k, depth):
     """Start of pass k's solve from passes k-2 and k-1 (both in the snow regime): their sinkage-to-depth
     ratio and slip plus PREDICT_SLIP_TREND of their last change, not counting the change from the
@@ -75,7 +82,6 @@ FIELDS = ("entry_angle", "compression_start_angle", "shear_limit_angle", "traili
           "compressive_sector", "ground_force", "residual_force", "residual_torque", "iterations", "depth",
           "carried_in")
 N_FIELDS = len(FIELDS)
-F_GROUND = FIELDS.index("ground_force")
 
 
 @kernel
@@ -132,9 +138,9 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, g
 
     guess (passes x N_GUESS): a neighbouring case's z, slip and Jacobian per pass (z NaN: none). Rows
     out: res (N_RES columns), outs (the forces at each equilibrium, N_OUT), diags (bracket diagnostics),
-    jacs (the Jacobian each pass ended with, NaN where none), fields (pass_fields, N_FIELDS). Starts: the guess; else, from pass 3 on
-    with the two before in the snow regime, their trends (predict) and the last Jacobian, its z column
-    scaled by the depth ratio; else the load balance at FIRST_SLIP_GUESS (pass 1),
+    jacs (the Jacobian each pass ended with, NaN where none), fields (pass_fields, N_FIELDS). Starts: the
+    guess; else, from pass 3 on with the two before in the snow regime, their trends (predict) and the last
+    Jacobian, its z column scaled by the depth ratio; else the load balance at FIRST_SLIP_GUESS (pass 1),
     SECOND_SLIP_RATIO x the first pass's slip (pass 2) or the last pass's slip.
     """
     n = res.shape[0]
@@ -146,7 +152,7 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, g
     for k in range(n):
         prm[P_DEPTH] = depth
         prm[P_SCOP] = s_cop
-        prm[P_FIRST] = 1.0 if k == 0 and s_cop == 0.0 else 0.0
+        prm[P_FIRST] = first_pass_flag(k + 1, s_cop)
         z_guess = 0.0
         jac[:, :] = np.nan
         if math.isfinite(guess[k, G_Z]):
@@ -184,7 +190,6 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, g
         s_cop = carried_compression(outs[k, O_SCOTAU], diff_b)
         slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
     return n
-
 
 
 @kernel

@@ -175,8 +175,7 @@ def solve_model_chunk(task: ChunkTask, out: dict[str, np.ndarray]) -> None:
                           fields, regimes, status)
     solved = valid & (status == OK)
     for c in np.flatnonzero(valid & (status != OK)):
-        kind = "not_converged" if status[c] == Ch.NOT_FINITE else _ERROR_KINDS[int(status[c])]
-        err[c] = error_code(kind)
+        err[c] = error_code(_ERROR_KINDS[int(status[c])])
     for f in PASS_FIELDS:
         block = out[f.var].reshape(n, n_passes)
         values = fields[solved, :, Ch.FIELDS.index(f.attr)]
