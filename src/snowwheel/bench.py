@@ -16,6 +16,7 @@ from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
 from .passes.run import SnowState, solve_pass, solve_passes
 from .solver.pack import pack_parameters, rule
+from .forces.quadrature import FIRST_PASS_ORDER
 from .validation.compare import solve_matrix
 
 
@@ -85,7 +86,7 @@ def run_benchmark(repeat: int = 5) -> dict:
     p1 = res.passes[0]
     prm, table = pack_parameters(snow=res.snow, tyre=res.tyre, load=res.load, speed=res.speed, depth=0.15,
                                  carried_compression=0.0, first_pass=True)
-    R = rule()
+    R = rule(FIRST_PASS_ORDER)
     out = np.zeros(Lay.N_OUT)
 
     def force_eval():

@@ -8,6 +8,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from .errors import InputError
+from .forces.quadrature import DEFAULT_ORDER, FIRST_PASS_ORDER
 from .materials.snow import SnowType
 from .units import suffixed
 
@@ -19,7 +20,10 @@ class SolverSection(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
     rtol: float = Field(1e-6, ge=1e-12, le=1e-2, description="relative tolerance of the equilibrium")
-    quadrature_order: int = Field(24, ge=2, le=64, description="Gauss-Legendre points per segment")
+    quadrature_order: int = Field(DEFAULT_ORDER, ge=2, le=64,
+                                  description="Gauss-Legendre points per segment on later passes")
+    first_pass_order: int = Field(FIRST_PASS_ORDER, ge=2, le=64,
+                                  description="Gauss-Legendre points per segment on the first pass")
 
 
 class Scenario(BaseModel):

@@ -8,6 +8,7 @@ import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
+from snowwheel.forces.quadrature import FIRST_PASS_ORDER
 from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule as quadrature_rule
 
@@ -137,7 +138,7 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
     not the scan's panels: equal to the converged arc length to 1e-9 (measured <= 6e-10, where a skid's slowest
     point lies at theta_max, outside the region's interior), and p(theta_tau) to that s_co."""
     rng = np.random.default_rng(19)
-    rule = quadrature_rule()
+    rule = quadrature_rule(FIRST_PASS_ORDER)
     checked = 0
     for _ in range(60):
         _, _, prm, table, theta_e, slip = _first_pass_state(rng)

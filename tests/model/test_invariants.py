@@ -2,7 +2,9 @@
 
 Domain: the built-in snows with the compressive strength scaled 0.8-1.25, depth 0.08-0.19 m, load 600-2000 N.
 Below 0.08 m in wet snow (M5, M6) the model's motion resistance can dip under the bare-track value: that
-gap is pinned in test_shallow_wet_snow_gap and listed in docs/validation.md.
+gap is pinned in test_shallow_wet_snow_gap and listed in docs/validation.md. It applies to each pass's own
+snow depth: a first pass that reaches the ground leaves a millimetre layer for the next (M6, 0.0801 m,
+1885 N, strength 0.81: pass 2 on 1.5 mm has mu_r = 0.0399991).
 """
 import math
 
@@ -33,7 +35,8 @@ def test_equilibria_are_physical(name, depth, load, strength):
         assert abs(p.residual_force) <= 1.0001e-6 * load
         assert abs(p.residual_torque) <= 1.0001e-6 * load * res.tyre.radius
         assert 0.0 < p.sinkage <= p.depth + 1e-12
-        assert p.motion_resistance_coefficient >= res.tyre.bare_track_coefficient - 1e-9
+        if not (name in ("M5", "M6") and p.depth < 0.08):
+            assert p.motion_resistance_coefficient >= res.tyre.bare_track_coefficient - 1e-9
         # the share exceeds 1 where compression and flow shear together push forward (docs/validation.md)
         assert p.flow_resistance_share >= 0.0
         assert -1.0 < p.slip < 1.0

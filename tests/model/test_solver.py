@@ -7,7 +7,8 @@ import pytest
 import snowwheel as sw
 from snowwheel.bench import adaptive_reference
 from snowwheel.forces import layout as L
-from snowwheel.forces.resultants import evaluate
+from snowwheel.forces.quadrature import DEFAULT_ORDER, FIRST_PASS_ORDER
+from snowwheel.forces.resultants import compression_start_angle, contact_geometry, evaluate, flow_shear_integrals
 from snowwheel.passes.run import SnowState, SolverOptions, depth_adjustment, ellipse_mean_height
 from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule
@@ -45,23 +46,48 @@ def _scaled(res, k, order):
 
 
 @pytest.mark.parametrize("name,depth", P.VALIDATION_CASES)
-def test_quadrature_convergence_study_sizes_the_rule(name, depth):
-    """24 points per segment against a 96-point reference at every equilibrium of the validation matrix:
-    later passes to 1e-8 of W (measured <= 2e-10), first passes to 5e-6 (measured <= 2.4e-6: the square-root
-    onsets of b_mu converge algebraically, docs/model.md Quadrature); the error falls with the order
-    (down to round-off, 1e-12)."""
+def test_quadrature_convergence_study_sizes_the_rules(name, depth):
+    """FIRST_PASS_ORDER (16) points per segment on the first pass and DEFAULT_ORDER (24) on later passes
+    against a 96-point reference at every equilibrium of the validation matrix: to 1e-10 of W (measured:
+    first passes <= 4e-14, later passes <= 2e-11); the error falls with the order (down to round-off, 1e-12).
+    Later passes need more points: the compacted snow's pressure (Eq. 39) nears its log singularity."""
     res = sw.solve_passes(snow=name, depth=depth, passes=6)
     for k in range(6):
         ref = _scaled(res, k, 96)
-        errs = [np.abs(_scaled(res, k, order) - ref).max() for order in (8, 16, 24)]
-        assert errs[2] < (5e-6 if k == 0 else 1e-8), (name, depth, k + 1, errs)
+        orders = (8, 12, FIRST_PASS_ORDER) if k == 0 else (8, 16, DEFAULT_ORDER)
+        errs = [np.abs(_scaled(res, k, order) - ref).max() for order in orders]
+        assert errs[2] < 1e-10, (name, depth, k + 1, errs)
         assert errs[2] <= max(errs[1], 1e-12) and errs[1] <= max(errs[0], 1e-12), (name, depth, k + 1, errs)
+
+
+def test_the_flow_sector_rule_reaches_round_off():
+    """The flow sector (Eq. 52-54) is integrated with a fixed 8-point rule per segment between its switches:
+    against 96 points at every equilibrium of the matrix with a flow sector, to 1e-14 of W (measured
+    <= 5e-16)."""
+    seen = 0
+    for name, depth in P.VALIDATION_CASES:
+        res = sw.solve_passes(snow=name, depth=depth, passes=6)
+        for k, p in enumerate(res.passes):
+            prm, table = pack_parameters(snow=res.snow, tyre=res.tyre, load=res.load, speed=res.speed,
+                                         depth=p.depth, carried_compression=p.carried_in, first_pass=k == 0)
+            geo = np.empty(L.N_GEO)
+            contact_geometry(p.entry_angle, prm, geo)
+            t_cs = compression_start_angle(p.slip, prm, geo)
+            if not t_cs > p.entry_angle:
+                continue
+            seen += 1
+            scale = 2.0 * prm[L.P_SC] * prm[L.P_CFT] * prm[L.P_A] / res.load
+            parts = [np.array(flow_shear_integrals(p.entry_angle, t_cs, p.slip, prm, geo, table, r.x, r.w))
+                     for r in (rule(8), rule(96))]
+            got, ref = (np.array([q[0], q[1], q[2]]) * q[3] * scale for q in parts)
+            assert np.abs(got - ref).max() < 1e-14, (name, depth, k + 1, got, ref)
+    assert seen >= 8
 
 
 @pytest.mark.parametrize("name", ["M1", "M6"])
 def test_fixed_rule_matches_adaptive_quadrature(name):
     res = sw.solve_passes(snow=name, depth=0.15, passes=1)
-    prm, table, out = _forces(res, 0, 24)
+    prm, table, out = _forces(res, 0, FIRST_PASS_ORDER)
     p1 = res.passes[0]
     ref = adaptive_reference(prm, table, p1.entry_angle, p1.slip, out[L.O_THCS], out[L.O_THTAU])
     for got, want in zip((out[L.O_FZC], out[L.O_FYC], out[L.O_TC]), ref):
@@ -92,7 +118,7 @@ def test_the_kept_jacobian_is_the_residuals_derivative(m1):
         assert len(p.jacobian) == 4
         prm, table = pack_parameters(snow=m1.snow, tyre=m1.tyre, load=m1.load, speed=m1.speed, depth=p.depth,
                                      carried_compression=p.carried_in, first_pass=k == 0)
-        R = rule()
+        R = SolverOptions().rule_for(prm[L.P_FIRST])
         out = np.zeros(L.N_OUT)
 
         def f(z, i):

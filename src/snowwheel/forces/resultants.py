@@ -777,8 +777,8 @@ def flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw):
 @kernel
 def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
     """Nodes th and weights' factors jac (dtheta per unit of the rule's [-1, 1]) of the rule gx on [a, b]:
-    linear; where the segment ends at the slowest point t_slow (within SLOW_SPAN dip half-widths d_slow)
-    in the map theta = t_slow + d sinh(u), which moves the singularities at t_slow +- i d to u = +- i pi/2;
+    linear; where the segment lies within SLOW_SPAN dip half-widths d_slow of the slowest point t_slow (not
+    across it: it is a breakpoint where it lies inside the region) in the map theta = t_slow + d sinh(u), which moves the singularities at t_slow +- i d to u = +- i pi/2;
     where it starts (onset -1) or ends (onset 1) at a square-root onset, in theta = onset point + L t^2,
     which makes sqrt(theta - onset point) smooth."""
     n = gx.shape[0]
@@ -790,7 +790,8 @@ def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
             th[j] = a + span * t * t if onset < 0 else b - span * t * t
             jac[j] = span * t  # |dtheta/dx| = 2 L t |dt/dx|, |dt/dx| = 1/2
         return
-    if t_slow > 0.0 and (a == t_slow or b == t_slow) and b - a <= SLOW_SPAN * d_slow * (1.0 + 1e-12):
+    if (t_slow > 0.0 and not a < t_slow < b
+            and max(abs(a - t_slow), abs(b - t_slow)) <= SLOW_SPAN * d_slow * (1.0 + 1e-12)):
         u_a = math.asinh((a - t_slow) / d_slow)
         u_b = math.asinh((b - t_slow) / d_slow)
         hu = 0.5 * (u_b - u_a)
@@ -809,14 +810,20 @@ def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
 
 @kernel
 def slowest_point(t0, t1, slip, prm, geo):
-    """The cycloid's slowest point in (t0, t1) and the half-width of its dip: (theta_0, d), theta_0 = -1
-    where ds/dtheta has no interior minimum there.
+    """The cycloid's slowest point near (t0, t1) and the half-width of its dip: (theta_0, d); theta_0 = -1
+    where ds/dtheta has no minimum there.
 
     Near a skidding wheel's slowest point (0.25-0.28 rad past 2 pi) ds/dtheta ~ sqrt(v0^2 + c^2
     (theta - theta_0)^2): the direction alpha of Eq. 13 turns within d = v0/c, so the integrands have
     complex singularities at theta_0 +- i d that a fixed rule over a wider segment cannot resolve. The
-    square of the speed is a parabola there: scan, then three parabola steps on it.
+    square of the speed is a parabola there: scan, then three parabola steps on it. Where the scan's
+    minimum is at an end (a strong skid's dip lies at or just past theta_max, the speed near 0 there)
+    theta_0 is the vertex of one-sided parabolas at that end, and outside [t0, t1] d is at least the
+    distance from theta_0 to the end (the map's scale: the singularities lie no nearer); -1 where the
+    vertex is more than two scan intervals away.
     """
+    if not t1 > t0:
+        return -1.0, 0.0
     h = (t1 - t0) / N_SLOW_SCAN
     best = -1
     v_best = math.inf
@@ -828,7 +835,32 @@ def slowest_point(t0, t1, slip, prm, geo):
             v_best = v
             best = k
     if best == 0 or best == N_SLOW_SCAN:
-        return -1.0, 0.0
+        # the dip at or past an end: one-sided parabolas in (ds/dtheta)^2 at that end, on nodes inside
+        out = 1.0 if best == N_SLOW_SCAN else -1.0
+        x_e = min(max(t1 if best == N_SLOW_SCAN else t0, geo[0] + ANGLE_TOL), geo[1] - ANGLE_TOL)
+        step = h
+        shift = 0.0
+        q = 0.0
+        v_min2 = 0.0
+        for _ in range(3):
+            v_e = fast_state(x_e, slip, prm, geo)[1] ** 2
+            v_1 = fast_state(x_e - out * step, slip, prm, geo)[1] ** 2
+            v_2 = fast_state(x_e - 2.0 * out * step, slip, prm, geo)[1] ** 2
+            q = (v_e - 2.0 * v_1 + v_2) / (2.0 * step * step)
+            if not q > 0.0:
+                return -1.0, 0.0
+            g = out * (3.0 * v_e - 4.0 * v_1 + v_2) / (2.0 * step)  # d(ds/dtheta)^2/dtheta at x_e
+            shift = -g / (2.0 * q)
+            if abs(shift) > 2.0 * h:
+                return -1.0, 0.0
+            v_min2 = v_e - q * shift * shift
+            step *= 0.125
+        x0 = x_e + shift
+        d = math.sqrt(max(v_min2, 0.0) / q)
+        if t0 < x0 < t1:
+            return x0, max(d, 1e-12 * h)
+        # outside: the singularities (x0 +- i d, or x0 itself at a cusp) lie at least |x0 - x_e| away
+        return x0, max(d, abs(x0 - x_e))
     x0 = t0 + best * h
     step = h
     q = 0.0
@@ -895,7 +927,8 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
         out[O_AF] = area
         out[O_FF] = flow_resistance_force(prm[P_PF], area)
         out[O_TF] = flow_torque(prm[P_PF], area, lever)
-        i_cos, i_sin, i_tau, r_f = flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw)
+        # the flow sector's integrands are smooth between flow_switches: 8 points reach round-off (test_solver)
+        i_cos, i_sin, i_tau, r_f = flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, DX, DW)
         a = prm[P_A]
         out[O_FTY] = flow_shear_force_y(prm[P_SC], prm[P_CFT], r_f, a, i_cos)
         out[O_FTZ] = flow_shear_force_z(prm[P_SC], prm[P_CFT], r_f, a, i_sin)
@@ -939,8 +972,9 @@ def evaluate(theta_e, slip, prm, table, gx, gw, gq, out):
                 nb += 1
         t_slow, d_slow = slowest_point(t_cs, tm, slip, prm, geo)
         if t_slow > 0.0 and d_slow < SLOW_SHARP * (tm - t_cs):
-            bp[nb] = t_slow
-            nb += 1
+            if t_cs < t_slow < tm:
+                bp[nb] = t_slow
+                nb += 1
             for side in (-1.0, 1.0):
                 x = t_slow + side * SLOW_SPAN * d_slow
                 if t_cs < x < tm:

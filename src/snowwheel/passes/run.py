@@ -13,7 +13,7 @@ from ..materials.catalogue import resolve_snow
 from ..materials.snow import SnowType
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
-from ..forces.quadrature import DEFAULT_ORDER
+from ..forces.quadrature import DEFAULT_ORDER, FIRST_PASS_ORDER, Rule
 from ..solver.chain import FIRST_SLIP_GUESS
 from ..solver.pack import pack_parameters, rule
 from ..tyre.tyre import Tyre, resolve_tyre
@@ -40,11 +40,19 @@ class SolverOptions:
     rtol: float = 1e-6
     """Relative tolerance of both conditions: |F_z - W| <= rtol W, |T| <= rtol W r."""
     quadrature_order: int = DEFAULT_ORDER
-    """Gauss-Legendre points per integration segment (sized by the convergence study in tests/model/test_solver.py)."""
+    """Gauss-Legendre points per integration segment on later passes (sized by the convergence study in
+    tests/model/test_solver.py)."""
+    first_pass_order: int = FIRST_PASS_ORDER
+    """Gauss-Legendre points per integration segment on the first pass (the same study)."""
 
     def __post_init__(self):
         check_range("rtol", self.rtol, 1e-12, 1e-2)
         check_range("quadrature_order", self.quadrature_order, 2, 64)
+        check_range("first_pass_order", self.first_pass_order, 2, 64)
+
+    def rule_for(self, first_pass: float) -> Rule:
+        """The rule of a pass whose P_FIRST flag is ``first_pass`` (solver.chain.first_pass_flag)."""
+        return rule(self.first_pass_order if first_pass > 0.5 else self.quadrature_order)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -220,7 +228,7 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     prm[Lay.P_DEPTH] = state.depth
     prm[Lay.P_SCOP] = state.carried_compression
     prm[Lay.P_FIRST] = Ch.first_pass_flag(state.pass_number, state.carried_compression)
-    R = rule(options.quadrature_order)
+    R = options.rule_for(prm[Lay.P_FIRST])
     result = np.zeros(5)
     diag = np.zeros(8)
     z_guess = 0.0 if sinkage_guess is None else float(sinkage_guess)
@@ -318,9 +326,10 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     outs = np.zeros((n, Lay.N_OUT))
     diags = np.zeros((n, 8))
     jacs = np.full((n, 4), np.nan)
+    R1 = rule(options.first_pass_order)
     R = rule(options.quadrature_order)
     fields = np.full((n, Ch.N_FIELDS), np.nan)
-    done = Ch.solve_chain_kernel(prm, table, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre),
+    done = Ch.solve_chain_kernel(prm, table, R1.x, R1.w, R1.q, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre),
                                  tyre.bare_track_coefficient, seed, res, outs, diags, jacs, fields)
     out: list[PassResult] = []
     for k in range(done):

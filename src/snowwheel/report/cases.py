@@ -28,7 +28,7 @@ class Case:
     load: float | None = None   # N; None = tyre's nominal load
     speed: float | None = None  # m/s; None = tyre's nominal speed
     tyre: Any = "trelleborg-4.00-8"
-    options: dict | None = None  # SolverOptions fields (rtol, quadrature_order); None = the defaults
+    options: dict | None = None  # SolverOptions fields (rtol, quadrature_order, first_pass_order); None = the defaults
     name: str | None = None
 
     def __post_init__(self):

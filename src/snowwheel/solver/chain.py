@@ -131,10 +131,13 @@ def pass_fields(res_row, out_row, prm, load, bare_coefficient, diff_b, f):
 
 
 @kernel
-def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, guess, res, outs, diags, jacs,
-                       fields):
+def solve_chain_kernel(prm, table, fx, fw, fq, gx, gw, gq, rtol, diff_b, bare_coefficient, guess, res, outs, diags,
+                       jacs, fields):
     """Solve len(res) passes over the snow of ``prm`` (packed for the first pass); returns how many were
     attempted (the last one failed where its status is an error, NOT_FINITE where a force was not finite).
+
+    (fx, fw, fq): the quadrature rule of a pass with the first-pass flag (first_pass_flag), (gx, gw, gq)
+    that of the others.
 
     guess (passes x N_GUESS): a neighbouring case's z, slip and Jacobian per pass (z NaN: none). Rows
     out: res (N_RES columns), outs (the forces at each equilibrium, N_OUT), diags (bracket diagnostics),
@@ -169,7 +172,10 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, g
             jac[0, 1] = jacs[k - 1, 1]
             jac[1, 0] = jacs[k - 1, 2] * scale
             jac[1, 1] = jacs[k - 1, 3]
-        solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
+        if prm[P_FIRST] > 0.5:
+            solve_pass_kernel(prm, table, fx, fw, fq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
+        else:
+            solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
         for c in range(5):
             res[k, c] = result[c]
         res[k, R_DEPTH] = depth
@@ -193,7 +199,7 @@ def solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_b, bare_coefficient, g
 
 
 @kernel
-def solve_cases_kernel(prms, tables, table_rows, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid, fields,
+def solve_cases_kernel(prms, tables, table_rows, fx, fw, fq, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid, fields,
                        regimes, status):
     """A batch of cases (rows of prms, each packed for its first pass), each with fields.shape[1] passes:
     solve_chain_kernel per case, each case started from the last case that solved all its passes (a
@@ -214,8 +220,8 @@ def solve_cases_kernel(prms, tables, table_rows, gx, gw, gq, rtol, diff_bs, bare
         prm = prms[c].copy()
         table = tables[c, :table_rows[c]]
         jacs[:, :] = np.nan
-        done = solve_chain_kernel(prm, table, gx, gw, gq, rtol, diff_bs[c], bare_coefficients[c], guess, res, outs,
-                                  diags, jacs, f)
+        done = solve_chain_kernel(prm, table, fx, fw, fq, gx, gw, gq, rtol, diff_bs[c], bare_coefficients[c], guess,
+                                  res, outs, diags, jacs, f)
         last = int(res[done - 1, R_STATUS])
         if last != OK and last != GROUND:
             status[c] = last  # a case without equilibrium keeps no passes (NaN fields)
