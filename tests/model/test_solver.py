@@ -1,4 +1,5 @@
 """The equilibrium: residuals, quadrature convergence, the adaptive reference, the regimes and the errors."""
+import dataclasses
 import math
 
 import numpy as np
@@ -149,6 +150,20 @@ def test_force_balance_and_motion_resistance_bookkeeping(m1):
         assert c["internal_Fy_N"] == pytest.approx(-0.04 * 1300.0)
         assert p.motion_resistance_coefficient >= 0.04
         assert p.final_length == pytest.approx(p.depth - p.sinkage)
+
+
+def test_a_solved_pass_is_the_dataclass_it_claims(m1):
+    """PassResult._from_kernel skips the frozen __init__: every field is set, of the declared kind, and the
+    object equals one built through __init__ from the same values."""
+    names = {f.name for f in dataclasses.fields(sw.PassResult)}
+    for p in m1.passes:
+        assert set(vars(p)) == names
+        rebuilt = sw.PassResult(**{n: getattr(p, n) for n in names})
+        assert rebuilt == p and rebuilt.components == p.components and rebuilt.jacobian == p.jacobian
+        assert isinstance(p.iterations, int) and isinstance(p.pass_number, int) and p.regime in ("snow", "ground")
+        assert all(type(v) is float for v in p.components.values())
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            p.slip = 0.0
 
 
 def test_passes_chain_eq58_61(m1):

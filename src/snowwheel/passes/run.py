@@ -116,6 +116,15 @@ class PassResult:
     ((1/m, -), (1/m, -)), where Newton settled it; () otherwise. It starts the next pass's or a
     neighbouring case's solve (fewer evaluations, the same equilibrium)."""
 
+    @classmethod
+    def _from_kernel(cls, values: dict) -> "PassResult":
+        """A PassResult from the solver's own outputs (every field in ``values``, already Python numbers):
+        the frozen dataclass __init__ sets each of its 27 fields through object.__setattr__, a quarter of a
+        solved pass's Python time; these values need no checks."""
+        obj = object.__new__(cls)
+        obj.__dict__.update(values)
+        return obj
+
     def to_json(self) -> dict:
         """The stable per-pass JSON record (docs/api.md), plain Python numbers."""
         return {k: (v if isinstance(v, (str, int)) else float(v)) for k, v in self._json_items().items()}
@@ -277,15 +286,17 @@ def _pass_result(prm: np.ndarray, *, tyre: Tyre, pass_number: int, options: Solv
         raise EquilibriumError(kind, f"pass {pass_number}: {msg}", d)
     values = dict(zip(Ch.FIELDS, fields.tolist()))
     values["iterations"] = n_eval
+    values["pass_number"] = pass_number
+    values["regime"] = "ground" if status == Eq.GROUND else "snow"
     o = out.tolist()
-    comps = {"compression_Fz_N": o[Lay.O_FZC], "compression_Fy_N": o[Lay.O_FYC],
-             "compression_T_Nm": o[Lay.O_TC], "flow_Fy_N": o[Lay.O_FF], "flow_T_Nm": o[Lay.O_TF],
-             "flow_shear_Fy_N": o[Lay.O_FTY], "flow_shear_Fz_N": o[Lay.O_FTZ],
-             "flow_shear_T_Nm": o[Lay.O_TT], "internal_Fy_N": o[Lay.O_FR0],
-             "internal_T_Nm": o[Lay.O_TR0], "flow_area_m2": o[Lay.O_AF],
-             "shear_limit_pressure_Pa": o[Lay.O_PTAU], "flow_pressure_Pa": prm[Lay.P_PF]}
-    return PassResult(pass_number=pass_number, regime="ground" if status == Eq.GROUND else "snow",
-                      components=comps, jacobian=_jacobian_tuple(jac), **values)
+    values["components"] = {
+        "compression_Fz_N": o[Lay.O_FZC], "compression_Fy_N": o[Lay.O_FYC], "compression_T_Nm": o[Lay.O_TC],
+        "flow_Fy_N": o[Lay.O_FF], "flow_T_Nm": o[Lay.O_TF], "flow_shear_Fy_N": o[Lay.O_FTY],
+        "flow_shear_Fz_N": o[Lay.O_FTZ], "flow_shear_T_Nm": o[Lay.O_TT], "internal_Fy_N": o[Lay.O_FR0],
+        "internal_T_Nm": o[Lay.O_TR0], "flow_area_m2": o[Lay.O_AF], "shear_limit_pressure_Pa": o[Lay.O_PTAU],
+        "flow_pressure_Pa": float(prm[Lay.P_PF])}
+    values["jacobian"] = _jacobian_tuple(jac)
+    return PassResult._from_kernel(values)
 
 
 def _jacobian_tuple(jac: np.ndarray) -> tuple:

@@ -26,10 +26,9 @@ def pack_parameters(*, snow: SnowType, tyre: Tyre, load: float, speed: float, de
     prm[Lay.P_SC] = tyre.carcass_share
     prm[Lay.P_FR0] = tyre.bare_track_coefficient * load
     prm[Lay.P_RDL] = tyre.deformed_radius_over_lugs
-    pcoef, zratio = snow.pressure_sinkage.kernel_params()
+    pcoef, zratio, a_mu, b_mu, table = _snow_parts(snow)
     prm[Lay.P_PW] = pcoef
     prm[Lay.P_ZR] = zratio
-    a_mu, b_mu = snow.friction_model.kernel_params()
     prm[Lay.P_AMU] = a_mu
     prm[Lay.P_BMU] = b_mu
     prm[Lay.P_PF] = snow.flow_pressure(speed)
@@ -37,7 +36,20 @@ def pack_parameters(*, snow: SnowType, tyre: Tyre, load: float, speed: float, de
     prm[Lay.P_SCOP] = carried_compression
     prm[Lay.P_FIRST] = 1.0 if first_pass else 0.0
     prm[Lay.P_LOAD] = load
-    return prm, np.ascontiguousarray(snow.shear.kernel_table())
+    return prm, table
+
+
+def _snow_parts(snow: SnowType) -> tuple:
+    """(p coefficient, z ratio, a_mu, b_mu, shear table) of a snow type's sub-models, derived once per
+    instance: SnowType and its sub-models are frozen, so the instance keeps them (outside its fields;
+    ``replace`` makes a new instance). The table is shared between the passes and cases of that snow: the
+    kernels only read it (a read-only flag would make Numba compile a second specialization)."""
+    parts = snow.__dict__.get("_kernel_parts")
+    if parts is None:
+        table = np.ascontiguousarray(snow.shear.kernel_table(), dtype=np.float64)
+        parts = (*snow.pressure_sinkage.kernel_params(), *snow.friction_model.kernel_params(), table)
+        object.__setattr__(snow, "_kernel_parts", parts)
+    return parts
 
 
 _RULES: dict[int, Rule] = {}
