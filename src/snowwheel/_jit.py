@@ -63,3 +63,12 @@ def kernels_cached() -> bool:
     """True when the compiled chain of passes (which holds the equilibrium solver and the force kernel) is
     already in the cache (no compile on first call)."""
     return any(CACHE_DIR.rglob("*solve_chain_kernel*.nbi"))
+
+
+
+def leaf_kernel(fn):
+    """kernel without the Numba runtime (NRT), for the small functions of the force kernel's inner loops that
+    take arrays but allocate none: under NRT each call increments and decrements the reference count of
+    every array argument, atomically, where control flow keeps Numba from pruning the pairs; that was about
+    30 % of a force evaluation (docs/model.md, Speed). Compiling fails if such a function allocates."""
+    return _njit(cache=True, nogil=True, _nrt=False)(fn)

@@ -99,6 +99,8 @@ def run_benchmark(repeat: int = 5) -> dict:
     t_matrix = _best(solve_matrix, max(1, repeat // 2), 1)
     force_eval()
     model = (out[Lay.O_FZC], out[Lay.O_FYC], out[Lay.O_TC])
+    # warm-up: the reference's equation-by-equation kernels compile on their first call
+    adaptive_reference(prm, table, p1.entry_angle, p1.slip, out[Lay.O_THCS], out[Lay.O_THTAU], epsrel=1e-3)
     t0 = time.perf_counter()
     ref = adaptive_reference(prm, table, p1.entry_angle, p1.slip, out[Lay.O_THCS], out[Lay.O_THTAU])
     t_ref = time.perf_counter() - t0

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import kernel
+from .._jit import kernel, leaf_kernel
 
 
 @kernel
@@ -56,7 +56,7 @@ def pressure_tangential(p, delta):
     return p * math.cos(delta)
 
 
-@kernel
+@leaf_kernel
 def shear_strength(p_n, table):
     """Eq. 74/75 piecewise as Table 10: rows (p_min, kind 0 = Coulomb / 1 = exponential, c1, c2), Pa."""
     p = abs(p_n)

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .._jit import kernel
+from .._jit import kernel, leaf_kernel
 from ..contact.width import (compressive_width, friction_width, friction_width_closed, friction_width_limited,
                              immersed_width, width_2pi_limit, width_2pi_region)
 from ..kinematics.cycloid import (advance_per_radian, deforming_cycloid_rates, pressure_direction,
@@ -70,13 +70,13 @@ def falsi_start(lo, hi, flo, fhi):
     return st
 
 
-@kernel
+@leaf_kernel
 def falsi_point(st):
     """Next trial point of the Illinois regula falsi."""
     return st[1] - st[3] * (st[1] - st[0]) / (st[3] - st[2])
 
 
-@kernel
+@leaf_kernel
 def falsi_update(st, x, fx):
     """Replace the bracket end on fx's side (halving the stale end's value, Illinois)."""
     if (fx < 0.0) == (st[2] < 0.0):
@@ -93,7 +93,7 @@ def falsi_update(st, x, fx):
         st[4] = 1.0
 
 
-@kernel
+@leaf_kernel
 def contact_geometry(theta_e, prm, geo):
     """Eq. 6-9 for one entry angle: geo = (theta_e, theta_max, theta_b, R, l, z, alpha1, alpha2, sin theta_b,
     cos theta_b) (N_GEO values); False if no contact."""
@@ -137,7 +137,7 @@ def local_state(theta, slip, prm, geo):
     return r_R, dr, dy, dz, alpha, beta, delta, z_iR
 
 
-@kernel
+@leaf_kernel
 def fast_state(theta, slip, prm, geo):
     """Eq. 9, 11-14 at theta in sine-cosine form (docs/model.md Q1): (r_R, ds/dtheta, cos alpha, sin alpha,
     cos beta, sin beta, sin delta, cos delta, z_iR, sin theta, cos theta).
@@ -180,14 +180,14 @@ def fast_state(theta, slip, prm, geo):
     return r_R, spd, ca, sa, cb, sb, sd, cd, prm[P_RD] - r_R * ct, st, ct
 
 
-@kernel
+@leaf_kernel
 def delta_at(theta, slip, prm, geo):
     """delta (Eq. 14) at theta, rad, in (-pi/2, pi)."""
     st = fast_state(theta, slip, prm, geo)
     return math.atan2(st[6], st[7])
 
 
-@kernel
+@leaf_kernel
 def angle_function(kind, theta, slip, prm, geo):
     """delta(theta) minus a threshold: kind 0: pi/2 - atan(mu_p0), 1: pi/2, 2: pi/2 + atan(mu_p0), rad.
 
@@ -273,7 +273,7 @@ def pressure_from_state(alpha, z_iR, s_co, prm, geo):
     return compression_pressure(s_co, s_coi, prm[P_PW], prm[P_ZR])
 
 
-@kernel
+@leaf_kernel
 def pressure_fast(cos_alpha, z_iR, s_co, prm, geo):
     """Eq. 27, 29, 39 with cos(alpha) known (fast_state), Pa."""
     z_t = z_iR + (prm[P_DEPTH] - geo[5])
@@ -284,13 +284,13 @@ def pressure_fast(cos_alpha, z_iR, s_co, prm, geo):
     return compression_pressure(s_co, s_coi, prm[P_PW], prm[P_ZR])
 
 
-@kernel
+@leaf_kernel
 def shear_residual_fast(p, sin_delta, cos_delta, table):
     """Eq. 44 from sin and cos of delta: tau_max(p sin delta) - |p cos delta|, Pa."""
     return shear_strength(p * sin_delta, table) - abs(p * cos_delta)
 
 
-@kernel
+@leaf_kernel
 def pressure_fast_at(theta, s_co, slip, prm, geo):
     """Eq. 27, 29, 39 at theta for compressed length s_co: (p, sin delta, cos delta)."""
     st = fast_state(theta, slip, prm, geo)
@@ -304,7 +304,7 @@ def pressure_at(theta, s_co, slip, prm, geo):
     return pressure_from_state(st[4], st[7], s_co, prm, geo), st[6], st[4]
 
 
-@kernel
+@leaf_kernel
 def arc_length(t0, t1, slip, prm, geo, gx, gw):
     """Eq. 28 integral of the cycloid speed from t0 to t1 (Gauss-Legendre), m."""
     hw = 0.5 * (t1 - t0)
@@ -315,7 +315,7 @@ def arc_length(t0, t1, slip, prm, geo, gx, gw):
     return s * hw
 
 
-@kernel
+@leaf_kernel
 def hermite_arc(x, a, b, s_a, s_b, v_a, v_b):
     """s_co at x in [a, b] from s_co and ds/dtheta at a and b (cubic Hermite; ~1e-8 relative between scan
     nodes), m: the refinements only locate roots with it, the quadrature integrates the speed itself."""
@@ -437,7 +437,7 @@ def refine_shear_limit(a, b, ga, gb, s_a, s_b, v_a, v_b, slip, prm, geo, table, 
     return scan_shear_root(lo, hi, g_lo, g_hi, nodes, False, KINK_TOL, slip, prm, geo, table, rx, rw)
 
 
-@kernel
+@leaf_kernel
 def scan_shear_residual(x, nodes, cheap, slip, prm, geo, table, rx, rw):
     """Eq. 44's residual at x between the scan nodes (a, b, s_co(a), s_co(b), ds/dtheta at a and b): s_co by
     hermite_arc (``cheap``) or by the 4-point arc length from a, Pa."""
@@ -466,7 +466,7 @@ def scan_shear_root(lo, hi, g_lo, g_hi, nodes, cheap, tol, slip, prm, geo, table
     return x
 
 
-@kernel
+@leaf_kernel
 def _scan_row(scan, k, theta, s_co, p, st):
     scan[k, 0] = theta
     scan[k, 1] = s_co
@@ -479,7 +479,7 @@ def _scan_row(scan, k, theta, s_co, p, st):
     scan[k, 8] = st[1]
 
 
-@kernel
+@leaf_kernel
 def grip_residual(p, sin_delta, prm):
     """Eq. 24's condition at the tread's centre, sin(delta) sqrt(1 + mu(p_n)^2) - 1: where it turns negative
     b_mu of Eq. 45 falls to 0 like a square root, a breakpoint of the integrands."""
@@ -487,7 +487,7 @@ def grip_residual(p, sin_delta, prm):
     return sin_delta * math.sqrt(1.0 + mu * mu) - 1.0
 
 
-@kernel
+@leaf_kernel
 def grip_residual_at(theta, s_co, t_tau, p_tau, slip, prm, geo):
     """grip_residual at theta for compressed length s_co (p held at p_tau from theta_tau on)."""
     st = fast_state(theta, slip, prm, geo)
@@ -577,7 +577,7 @@ def width_at(theta, p, delta, r_R, z_iR, prm, geo):
     return compressive_width(b_2pi, b_com)
 
 
-@kernel
+@leaf_kernel
 def width_parts(theta, cos_theta, p, sin_delta, cos_delta, r_R, z_iR, prm, geo):
     """First pass (Eq. 45-47) from fast_state's sines and cosines: (b_co_mu, b_2pi_lim), m."""
     d_R = prm[P_R] - r_R
@@ -591,7 +591,7 @@ def width_parts(theta, cos_theta, p, sin_delta, cos_delta, r_R, z_iR, prm, geo):
     return b_com, width_2pi_limit(theta > TWO_PI or cos_delta < 0.0, prm[P_B2PI], b_max, a_dR)
 
 
-@kernel
+@leaf_kernel
 def width_switch_residual(kind, theta, s_co, t_tau, p_tau, slip, prm, geo):
     """kind 0: b_co_mu - b_2pi at theta (Eq. 46-48), whose sign changes are where the max() of Eq. 48
     switches; kind 1: b_mu - b_max (Eq. 45-46), where the min() of Eq. 46 switches, m."""
@@ -603,7 +603,7 @@ def width_switch_residual(kind, theta, s_co, t_tau, p_tau, slip, prm, geo):
     return b_com - b_2pi
 
 
-@kernel
+@leaf_kernel
 def grip_limit_residual(p, sin_delta, r_R, z_iR, cos_theta, prm, geo):
     """b_mu - b_max (Eq. 45-46) from fast_state's values: the min() of Eq. 46 switches at its roots, m."""
     d_R = prm[P_R] - r_R
@@ -661,7 +661,7 @@ def width_switches(t_cs, t_tau, p_tau, slip, prm, geo, out):
     return n
 
 
-@kernel
+@leaf_kernel
 def flow_shear_at(theta, adv, slip, prm, geo, table):
     """The flow region's shear at theta (Eq. 50-51): (tau signed against the sliding, cos beta, sin beta, r_R).
 
@@ -677,7 +677,7 @@ def flow_shear_at(theta, adv, slip, prm, geo, table):
     return tau, cb, sb, st[0]
 
 
-@kernel
+@leaf_kernel
 def flow_switch_residual(kind, theta, adv, slip, prm, geo, table):
     """Where the flow shear integrands jump: kind -1: adv cos(beta) - r_R (the shear turns), kind k >= 0:
     p_f sin(beta) minus the k-th threshold of tau_max (a piece's p_min of Table 10, or where a Coulomb piece's
@@ -688,7 +688,7 @@ def flow_switch_residual(kind, theta, adv, slip, prm, geo, table):
     return prm[P_PF] * st[5] - shear_threshold(kind, table)
 
 
-@kernel
+@leaf_kernel
 def shear_threshold(kind, table):
     """The kind-th normal pressure where tau_max (Eq. 74/75, Table 10) jumps or kinks: kinds 0 .. n-2 are the
     p_min of pieces 1 .. n-1, kinds n-1 .. 2n-2 the zero of Coulomb piece kind - (n - 1) (inf if none), Pa."""
@@ -774,7 +774,7 @@ def flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw):
     return i_cos, i_sin, i_tau, i_r / (t_cs - theta_e)
 
 
-@kernel
+@leaf_kernel
 def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
     """Nodes th and weights' factors jac (dtheta per unit of the rule's [-1, 1]) of the rule gx on [a, b]:
     linear; where the segment lies within SLOW_SPAN dip half-widths d_slow of the slowest point t_slow (not
