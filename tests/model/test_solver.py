@@ -48,16 +48,17 @@ def _scaled(res, k, order):
 
 @pytest.mark.parametrize("name,depth", P.VALIDATION_CASES)
 def test_quadrature_convergence_study_sizes_the_rules(name, depth):
-    """FIRST_PASS_ORDER (16) points per segment on the first pass and DEFAULT_ORDER (24) on later passes
-    against a 96-point reference at every equilibrium of the validation matrix: to 1e-10 of W (measured:
-    first passes <= 4e-14, later passes <= 2e-11); the error falls with the order (down to round-off, 1e-12).
-    Later passes need more points: the compacted snow's pressure (Eq. 39) nears its log singularity."""
+    """FIRST_PASS_ORDER (12) points per segment on the first pass and DEFAULT_ORDER (24) on later passes
+    against a 96-point reference at every equilibrium of the validation matrix: to 1e-9 of W, three orders
+    below the solver's rtol (measured: first passes <= 5e-11, later passes <= 2e-11; at the equilibria of 150
+    random cases <= 7e-10 and <= 6e-10); the error falls with the order (down to round-off, 1e-12). Later
+    passes need more points: the compacted snow's pressure (Eq. 39) nears its log singularity."""
     res = sw.solve_passes(snow=name, depth=depth, passes=6)
     for k in range(6):
         ref = _scaled(res, k, 96)
-        orders = (8, 12, FIRST_PASS_ORDER) if k == 0 else (8, 16, DEFAULT_ORDER)
+        orders = (6, 8, FIRST_PASS_ORDER) if k == 0 else (8, 16, DEFAULT_ORDER)
         errs = [np.abs(_scaled(res, k, order) - ref).max() for order in orders]
-        assert errs[2] < 1e-10, (name, depth, k + 1, errs)
+        assert errs[2] < 1e-9, (name, depth, k + 1, errs)
         assert errs[2] <= max(errs[1], 1e-12) and errs[1] <= max(errs[0], 1e-12), (name, depth, k + 1, errs)
 
 

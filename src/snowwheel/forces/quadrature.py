@@ -36,5 +36,5 @@ class Rule:
 DEFAULT_ORDER = 24
 """Points per segment on later passes (constant width b_coc; the compacted snow's pressure log nears its
 singularity there: tests/model/test_solver.py sizes it)."""
-FIRST_PASS_ORDER = 16
-"""Points per segment on the first pass (Eq. 45-48 widths; converges faster: the same study)."""
+FIRST_PASS_ORDER = 12
+"""Points per segment on the first pass (Eq. 45-48 widths; converges faster: the same study, 1e-9 W)."""
