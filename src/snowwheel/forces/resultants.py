@@ -58,16 +58,11 @@ DW = _DRULE.w
 DQ = _DRULE.q
 
 
-@kernel
+@leaf_kernel
 def falsi_start(lo, hi, flo, fhi):
-    """State of the Illinois regula falsi on a bracket [lo, hi] with sign change: (lo, hi, flo, fhi, side)."""
-    st = np.empty(5)
-    st[0] = lo
-    st[1] = hi
-    st[2] = flo
-    st[3] = fhi
-    st[4] = 0.0
-    return st
+    """State of the Illinois regula falsi on a bracket [lo, hi] with sign change: (lo, hi, flo, fhi, side),
+    a tuple (no allocation: the root finders run in the force kernel's inner loops)."""
+    return lo, hi, flo, fhi, 0.0
 
 
 @leaf_kernel
@@ -78,19 +73,15 @@ def falsi_point(st):
 
 @leaf_kernel
 def falsi_update(st, x, fx):
-    """Replace the bracket end on fx's side (halving the stale end's value, Illinois)."""
-    if (fx < 0.0) == (st[2] < 0.0):
-        st[0] = x
-        st[2] = fx
-        if st[4] == -1.0:
-            st[3] *= 0.5
-        st[4] = -1.0
-    else:
-        st[1] = x
-        st[3] = fx
-        if st[4] == 1.0:
-            st[2] *= 0.5
-        st[4] = 1.0
+    """The state with the bracket end on fx's side replaced (halving the stale end's value, Illinois)."""
+    lo, hi, flo, fhi, side = st
+    if (fx < 0.0) == (flo < 0.0):
+        if side == -1.0:
+            fhi *= 0.5
+        return x, hi, fx, fhi, -1.0
+    if side == 1.0:
+        flo *= 0.5
+    return lo, x, flo, fx, 1.0
 
 
 @leaf_kernel
@@ -203,7 +194,7 @@ def angle_function(kind, theta, slip, prm, geo):
     return delta - HALF_PI
 
 
-@kernel
+@leaf_kernel
 def refine_angle(kind, lo, hi, flo, fhi, slip, prm, geo, tol):
     """Root of angle_function in [lo, hi] (signs differ) by the Illinois regula falsi, rad."""
     st = falsi_start(lo, hi, flo, fhi)
@@ -215,11 +206,11 @@ def refine_angle(kind, lo, hi, flo, fhi, slip, prm, geo, tol):
         fx = angle_function(kind, x, slip, prm, geo)
         if abs(fx) < 1e-15:
             break
-        falsi_update(st, x, fx)
+        st = falsi_update(st, x, fx)
     return x
 
 
-@kernel
+@leaf_kernel
 def compression_start_angle(slip, prm, geo):
     """theta_cs (Eq. 26): where delta first enters [pi/2 - atan mu_p0, pi/2 + atan mu_p0]; theta_e if inside at
     entry, theta_max if never. Crossings of either edge are located, so a narrow window is not stepped over.
@@ -244,7 +235,7 @@ def compression_start_angle(slip, prm, geo):
     return tm
 
 
-@kernel
+@leaf_kernel
 def delta_crossings(t0, t1, slip, prm, geo, out):
     """Angles in (t0, t1) where delta crosses pi/2 (the 2 pi-region width switch of Eq. 47); returns their count."""
     n = 0
@@ -450,7 +441,7 @@ def scan_shear_residual(x, nodes, cheap, slip, prm, geo, table, rx, rw):
     return shear_residual_fast(pr, sdr, cdr, table)
 
 
-@kernel
+@leaf_kernel
 def scan_shear_root(lo, hi, g_lo, g_hi, nodes, cheap, tol, slip, prm, geo, table, rx, rw):
     """The root of scan_shear_residual in [lo, hi] (signs differ) by the Illinois regula falsi, rad: to tol,
     the bracket's width or the distance to the root that the bracket's secant estimates."""
@@ -462,7 +453,7 @@ def scan_shear_root(lo, hi, g_lo, g_hi, nodes, cheap, tol, slip, prm, geo, table
         width = fs[1] - fs[0]
         if width < tol or abs(g) * width < tol * abs(fs[3] - fs[2]) or g == 0.0:
             break
-        falsi_update(fs, x, g)
+        fs = falsi_update(fs, x, g)
     return x
 
 
@@ -495,7 +486,7 @@ def grip_residual_at(theta, s_co, t_tau, p_tau, slip, prm, geo):
     return grip_residual(p, st[6], prm)
 
 
-@kernel
+@leaf_kernel
 def refine_grip_root(a, b, ga, gb, arc, t_tau, p_tau, slip, prm, geo):
     """The root of grip_residual in [a, b] (ga, gb of opposite sign; arc = s_co and ds/dtheta at a and b for
     hermite_arc), Illinois, rad."""
@@ -509,7 +500,7 @@ def refine_grip_root(a, b, ga, gb, arc, t_tau, p_tau, slip, prm, geo):
         gx = grip_residual_at(x, s_x, t_tau, p_tau, slip, prm, geo)
         if gx == 0.0:
             break
-        falsi_update(fs, x, gx)
+        fs = falsi_update(fs, x, gx)
     return x
 
 
@@ -614,7 +605,7 @@ def grip_limit_residual(p, sin_delta, r_R, z_iR, cos_theta, prm, geo):
     return friction_width_closed(sin_delta, mu, a_dR, b_dR) - immersed_width(depth, a_dR, b_dR)
 
 
-@kernel
+@leaf_kernel
 def refine_width_switch(kind, a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
     """The root of width_switch_residual(kind) in [a, b] (fa, fb of opposite sign; arc as for
     refine_grip_root), Illinois, rad."""
@@ -628,7 +619,7 @@ def refine_width_switch(kind, a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
         fx = width_switch_residual(kind, x, s_x, t_tau, p_tau, slip, prm, geo)
         if abs(fx) < 1e-13:
             break
-        falsi_update(fs, x, fx)
+        fs = falsi_update(fs, x, fx)
     return x
 
 
@@ -740,7 +731,7 @@ def flow_switches(theta_e, t_cs, adv, slip, prm, geo, table, bp):
                     width = fs[1] - fs[0]
                     if width < KINK_TOL or abs(fx) * width < KINK_TOL * abs(fs[3] - fs[2]) or fx == 0.0:
                         break
-                    falsi_update(fs, x, fx)
+                    fs = falsi_update(fs, x, fx)
                 bp[nb] = x
                 nb += 1
     return nb
@@ -808,7 +799,7 @@ def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
         jac[j] = hw
 
 
-@kernel
+@leaf_kernel
 def slowest_point(t0, t1, slip, prm, geo):
     """The cycloid's slowest point near (t0, t1) and the half-width of its dip: (theta_0, d); theta_0 = -1
     where ds/dtheta has no minimum there.

@@ -15,7 +15,7 @@ import numpy as np
 
 from .._jit import kernel
 from ..forces.layout import N_OUT, O_FZ, O_T, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD
-from ..forces.resultants import evaluate, falsi_point, falsi_start, falsi_update
+from ..forces.resultants import evaluate
 
 TWO_PI = 2.0 * math.pi
 
