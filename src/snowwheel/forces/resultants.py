@@ -204,8 +204,8 @@ def refine_angle(kind, lo, hi, flo, fhi, slip, prm, geo, tol):
         if st[1] - st[0] < tol:
             break
         fx = angle_function(kind, x, slip, prm, geo)
-        if abs(fx) < 1e-15:
-            break
+        if abs(fx) < 1e-15 or abs(fx) * (st[1] - st[0]) < tol * abs(st[3] - st[2]):
+            break  # (or the bracket's secant puts the root within tol of x)
         st = falsi_update(st, x, fx)
     return x
 
@@ -498,7 +498,7 @@ def refine_grip_root(a, b, ga, gb, arc, t_tau, p_tau, slip, prm, geo):
             break
         s_x = hermite_arc(x, a, b, arc[0], arc[1], arc[2], arc[3])
         gx = grip_residual_at(x, s_x, t_tau, p_tau, slip, prm, geo)
-        if gx == 0.0:
+        if gx == 0.0 or abs(gx) * (fs[1] - fs[0]) < WIDTH_TOL * abs(fs[3] - fs[2]):
             break
         fs = falsi_update(fs, x, gx)
     return x
@@ -617,7 +617,7 @@ def refine_width_switch(kind, a, b, fa, fb, arc, t_tau, p_tau, slip, prm, geo):
             break
         s_x = hermite_arc(x, a, b, arc[0], arc[1], arc[2], arc[3])
         fx = width_switch_residual(kind, x, s_x, t_tau, p_tau, slip, prm, geo)
-        if abs(fx) < 1e-13:
+        if abs(fx) < 1e-13 or abs(fx) * (fs[1] - fs[0]) < WIDTH_TOL * abs(fs[3] - fs[2]):
             break
         fs = falsi_update(fs, x, fx)
     return x
