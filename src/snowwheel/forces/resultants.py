@@ -405,36 +405,37 @@ def refine_shear_limit(a, b, ga, gb, s_a, s_b, v_a, v_b, slip, prm, geo, table, 
 
     p(theta_tau) is held beyond it, so theta_tau must be exact (KINK_TOL), not only a kink's place: the
     Illinois regula falsi on the residual with s_co from hermite_arc (cheap, within ~1e-7 rad), then again
-    with the exact arc length inside +-HERMITE_SHIFT of that (the whole [a, b] if the sign change is not
-    there). The residual jumps where tau_max is piecewise (Table 10); the root is then the jump.
+    inside +-HERMITE_SHIFT of that with hermite_arc plus its offset from the exact arc length there (one
+    4-point arc: the offset changes by ~1e-12 of s_co across that window); on the whole [a, b] with the exact
+    arc length if the sign change is not there. The residual jumps where tau_max is piecewise (Table 10);
+    the root is then the jump.
     """
-    nodes = np.empty(6)
+    nodes = np.empty(7)
     nodes[0] = a
     nodes[1] = b
     nodes[2] = s_a
     nodes[3] = s_b
     nodes[4] = v_a
     nodes[5] = v_b
+    nodes[6] = 0.0
     x = scan_shear_root(a, b, ga, gb, nodes, True, 0.1 * HERMITE_SHIFT, slip, prm, geo, table, rx, rw)
+    nodes[6] = s_a + arc_length(a, x, slip, prm, geo, rx, rw) - hermite_arc(x, a, b, s_a, s_b, v_a, v_b)
     lo = max(a, x - HERMITE_SHIFT)
     hi = min(b, x + HERMITE_SHIFT)
-    g_lo = ga if lo == a else scan_shear_residual(lo, nodes, False, slip, prm, geo, table, rx, rw)
-    g_hi = gb if hi == b else scan_shear_residual(hi, nodes, False, slip, prm, geo, table, rx, rw)
-    if not (g_lo > 0.0 and g_hi <= 0.0):
-        lo = a
-        hi = b
-        g_lo = ga
-        g_hi = gb
-    return scan_shear_root(lo, hi, g_lo, g_hi, nodes, False, KINK_TOL, slip, prm, geo, table, rx, rw)
+    g_lo = ga if lo == a else scan_shear_residual(lo, nodes, True, slip, prm, geo, table, rx, rw)
+    g_hi = gb if hi == b else scan_shear_residual(hi, nodes, True, slip, prm, geo, table, rx, rw)
+    if g_lo > 0.0 and g_hi <= 0.0:
+        return scan_shear_root(lo, hi, g_lo, g_hi, nodes, True, KINK_TOL, slip, prm, geo, table, rx, rw)
+    return scan_shear_root(a, b, ga, gb, nodes, False, KINK_TOL, slip, prm, geo, table, rx, rw)
 
 
 @leaf_kernel
 def scan_shear_residual(x, nodes, cheap, slip, prm, geo, table, rx, rw):
-    """Eq. 44's residual at x between the scan nodes (a, b, s_co(a), s_co(b), ds/dtheta at a and b): s_co by
-    hermite_arc (``cheap``) or by the 4-point arc length from a, Pa."""
+    """Eq. 44's residual at x between the scan nodes (a, b, s_co(a), s_co(b), ds/dtheta at a and b, offset):
+    s_co by hermite_arc plus the offset (``cheap``) or by the 4-point arc length from a, Pa."""
     a = nodes[0]
     if cheap:
-        s_x = hermite_arc(x, a, nodes[1], nodes[2], nodes[3], nodes[4], nodes[5])
+        s_x = hermite_arc(x, a, nodes[1], nodes[2], nodes[3], nodes[4], nodes[5]) + nodes[6]
     else:
         s_x = nodes[2] + arc_length(a, x, slip, prm, geo, rx, rw)
     pr, sdr, cdr = pressure_fast_at(x, s_x, slip, prm, geo)
