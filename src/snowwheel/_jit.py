@@ -65,7 +65,6 @@ def kernels_cached() -> bool:
     return any(CACHE_DIR.rglob("*solve_chain_kernel*.nbi"))
 
 
-
 def leaf_kernel(fn):
     """kernel without the Numba runtime (NRT), for the small functions of the force kernel's inner loops that
     take arrays but allocate none: under NRT each call increments and decrements the reference count of

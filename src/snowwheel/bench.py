@@ -14,9 +14,9 @@ from .forces import layout as Lay
 from .forces.compression import pressure_y, pressure_z
 from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
+from .forces.quadrature import FIRST_PASS_ORDER
 from .passes.run import SnowState, solve_pass, solve_passes
 from .solver.pack import pack_parameters, rule
-from .forces.quadrature import FIRST_PASS_ORDER
 from .validation.compare import solve_matrix
 
 

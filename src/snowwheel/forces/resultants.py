@@ -770,7 +770,8 @@ def flow_shear_integrals(theta_e, t_cs, slip, prm, geo, table, gx, gw):
 def segment_nodes(a, b, t_slow, d_slow, onset, gx, th, jac):
     """Nodes th and weights' factors jac (dtheta per unit of the rule's [-1, 1]) of the rule gx on [a, b]:
     linear; where the segment lies within SLOW_SPAN dip half-widths d_slow of the slowest point t_slow (not
-    across it: it is a breakpoint where it lies inside the region) in the map theta = t_slow + d sinh(u), which moves the singularities at t_slow +- i d to u = +- i pi/2;
+    across it: it is a breakpoint where it lies inside the region) in the map theta = t_slow + d sinh(u),
+    which moves the singularities at t_slow +- i d to u = +- i pi/2;
     where it starts (onset -1) or ends (onset 1) at a square-root onset, in theta = onset point + L t^2,
     which makes sqrt(theta - onset point) smooth."""
     n = gx.shape[0]
@@ -828,7 +829,7 @@ def slowest_point(t0, t1, slip, prm, geo):
             best = k
     if best == 0 or best == N_SLOW_SCAN:
         # the dip at or past an end: one-sided parabolas in (ds/dtheta)^2 at that end, on nodes inside
-        out = 1.0 if best == N_SLOW_SCAN else -1.0
+        side = 1.0 if best == N_SLOW_SCAN else -1.0  # the end's outward direction
         x_e = min(max(t1 if best == N_SLOW_SCAN else t0, geo[0] + ANGLE_TOL), geo[1] - ANGLE_TOL)
         step = h
         shift = 0.0
@@ -836,12 +837,12 @@ def slowest_point(t0, t1, slip, prm, geo):
         v_min2 = 0.0
         for _ in range(3):
             v_e = fast_state(x_e, slip, prm, geo)[1] ** 2
-            v_1 = fast_state(x_e - out * step, slip, prm, geo)[1] ** 2
-            v_2 = fast_state(x_e - 2.0 * out * step, slip, prm, geo)[1] ** 2
+            v_1 = fast_state(x_e - side * step, slip, prm, geo)[1] ** 2
+            v_2 = fast_state(x_e - 2.0 * side * step, slip, prm, geo)[1] ** 2
             q = (v_e - 2.0 * v_1 + v_2) / (2.0 * step * step)
             if not q > 0.0:
                 return -1.0, 0.0
-            g = out * (3.0 * v_e - 4.0 * v_1 + v_2) / (2.0 * step)  # d(ds/dtheta)^2/dtheta at x_e
+            g = side * (3.0 * v_e - 4.0 * v_1 + v_2) / (2.0 * step)  # d(ds/dtheta)^2/dtheta at x_e
             shift = -g / (2.0 * q)
             if abs(shift) > 2.0 * h:
                 return -1.0, 0.0

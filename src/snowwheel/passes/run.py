@@ -54,6 +54,11 @@ class SolverOptions:
         """The rule of a pass whose P_FIRST flag is ``first_pass`` (solver.chain.first_pass_flag)."""
         return rule(self.first_pass_order if first_pass > 0.5 else self.quadrature_order)
 
+    def chain_rules(self) -> tuple:
+        """The first-pass and the later-pass rule as the chain kernels take them: (fx, fw, fq, gx, gw, gq)."""
+        first, later = rule(self.first_pass_order), rule(self.quadrature_order)
+        return first.x, first.w, first.q, later.x, later.w, later.q
+
 
 @dataclass(frozen=True, kw_only=True)
 class PassResult:
@@ -337,10 +342,8 @@ def solve_passes(*, snow, tyre="trelleborg-4.00-8", load: float | None = None, d
     outs = np.zeros((n, Lay.N_OUT))
     diags = np.zeros((n, 8))
     jacs = np.full((n, 4), np.nan)
-    R1 = rule(options.first_pass_order)
-    R = rule(options.quadrature_order)
     fields = np.full((n, Ch.N_FIELDS), np.nan)
-    done = Ch.solve_chain_kernel(prm, table, R1.x, R1.w, R1.q, R.x, R.w, R.q, options.rtol, depth_adjustment(tyre),
+    done = Ch.solve_chain_kernel(prm, table, *options.chain_rules(), options.rtol, depth_adjustment(tyre),
                                  tyre.bare_track_coefficient, seed, res, outs, diags, jacs, fields)
     out: list[PassResult] = []
     for k in range(done):

@@ -172,10 +172,8 @@ def solve_chain_kernel(prm, table, fx, fw, fq, gx, gw, gq, rtol, diff_b, bare_co
             jac[0, 1] = jacs[k - 1, 1]
             jac[1, 0] = jacs[k - 1, 2] * scale
             jac[1, 1] = jacs[k - 1, 3]
-        if prm[P_FIRST] > 0.5:
-            solve_pass_kernel(prm, table, fx, fw, fq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
-        else:
-            solve_pass_kernel(prm, table, gx, gw, gq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
+        rx, rw, rq = (fx, fw, fq) if prm[P_FIRST] > 0.5 else (gx, gw, gq)
+        solve_pass_kernel(prm, table, rx, rw, rq, rtol, slip, z_guess, jac, result, diags[k], outs[k])
         for c in range(5):
             res[k, c] = result[c]
         res[k, R_DEPTH] = depth
@@ -199,8 +197,8 @@ def solve_chain_kernel(prm, table, fx, fw, fq, gx, gw, gq, rtol, diff_b, bare_co
 
 
 @kernel
-def solve_cases_kernel(prms, tables, table_rows, fx, fw, fq, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid, fields,
-                       regimes, status):
+def solve_cases_kernel(prms, tables, table_rows, fx, fw, fq, gx, gw, gq, rtol, diff_bs, bare_coefficients, valid,
+                       fields, regimes, status):
     """A batch of cases (rows of prms, each packed for its first pass), each with fields.shape[1] passes:
     solve_chain_kernel per case, each case started from the last case that solved all its passes (a
     neighbour in the sweep grid). Fills fields (cases x passes x N_FIELDS) and regimes (OK or GROUND) of

@@ -126,7 +126,7 @@ def solve_model_chunk(task: ChunkTask, out: dict[str, np.ndarray]) -> None:
     from ..passes.run import _ERROR_KINDS, SolverOptions, _check_case, depth_adjustment
     from ..solver import chain as Ch
     from ..solver.equilibrium import GROUND, OK
-    from ..solver.pack import pack_parameters, rule
+    from ..solver.pack import pack_parameters
 
     cases = [params for _, params in task.cases()]  # C order: case c is the block's flat index c
     n, n_passes = len(cases), task.passes
@@ -170,10 +170,8 @@ def solve_model_chunk(task: ChunkTask, out: dict[str, np.ndarray]) -> None:
     regimes = np.full((n, n_passes), -1, dtype=np.int64)
     status = np.full(n, OK, dtype=np.int64)
     options = SolverOptions()
-    R1 = rule(options.first_pass_order)
-    R = rule(options.quadrature_order)
-    Ch.solve_cases_kernel(prm_arr, table_arr, table_rows, R1.x, R1.w, R1.q, R.x, R.w, R.q, options.rtol, diff_b, bare,
-                          valid, fields, regimes, status)
+    Ch.solve_cases_kernel(prm_arr, table_arr, table_rows, *options.chain_rules(), options.rtol, diff_b, bare, valid,
+                          fields, regimes, status)
     solved = valid & (status == OK)
     for c in np.flatnonzero(valid & (status != OK)):
         err[c] = error_code(_ERROR_KINDS[int(status[c])])
