@@ -37,9 +37,10 @@ GROUND = 1           # even the deepest sinkage does not carry it and the snow i
 IMMOBILIZED = 2      # ... and the snow is deeper than r_d: the wheel sinks to the axle (info[2]: what F_z carries)
 BURIED = 3           # the snow is deeper than r_d + r
 NO_LOAD_BALANCE = 4  # F_z > W already at the shallowest scanned sinkage (info[0])
-NOT_CONVERGED = 5    # F_z jumps across W (info[0] the root, info[3:5] the scan bracket, info[2] the residual)
+NOT_CONVERGED = 5    # no root and no jump: Brent ended off W (info[0] the root, info[3:5] the bracket, info[2] the residual)
 NOT_FINITE = 6       # a force that is not finite
-N_INFO = 8           # info: z, evaluations, residual or carried force, bracket lo, hi, local power, -, -
+N_INFO = 8           # info: z, evaluations, residual or carried force, bracket lo, hi, local power, at a jump, -
+I_JUMP = 6           # info[I_JUMP] = 1: SNOW at a jump of F_z across W, on the side that carries the load (E3)
 
 # status of machine_at_slip per axle (beside the statuses above for driven axles)
 TOWED_OK = 10        # towed axle solved (snow or ground regime)
@@ -62,7 +63,8 @@ def load_residual(z, slip, prm, table, gx, gw, gq, out):
 def _root(lo, hi, flo, fhi, ftol, slip, prm, table, gx, gw, gq, out, info):
     """Brent's method on [lo, hi] (flo < 0 <= fhi) to |F_z - W| <= ftol or the last bits; out at the root.
     With ftol > 0 it stops at a jump of F_z across W (solver.equilibrium.is_jump: a bracket narrower than
-    JUMP_WIDTH z, or steeper than JUMP_SLOPE W / z, both ends far from W). Returns (z, residual)."""
+    JUMP_WIDTH z, or steeper than JUMP_SLOPE W / z, both ends far from W). Returns (z, residual, the last
+    bracket's end where F_z >= W and its residual)."""
     bs = np.empty(11)
     Eq.brent_start(bs, lo, hi, flo, fhi, BRENT_XTOL, ftol)
     last = hi
@@ -88,7 +90,7 @@ def _root(lo, hi, flo, fhi, ftol, slip, prm, table, gx, gw, gq, out, info):
     if last != root:
         res = load_residual(root, slip, prm, table, gx, gw, gq, out)
         info[1] += 1
-    return root, res
+    return root, res, lo, flo, hi, fhi
 
 
 @kernel
@@ -142,8 +144,20 @@ def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
         f_lo = f
     info[3] = z_lo
     info[4] = z_hi
-    z, res = _root(z_lo, z_hi, f_lo, f_hi, ftol, slip, prm, table, gx, gw, gq, out, info)
-    return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, rtol * load, info)
+    z, res, b_lo, b_flo, b_hi, b_fhi = _root(z_lo, z_hi, f_lo, f_hi, ftol, slip, prm, table, gx, gw, gq, out, info)
+    tol = rtol * load
+    if abs(res) > tol and math.isfinite(res) and (b_hi - b_lo < Eq.JUMP_WIDTH * b_hi or Eq.is_jump(
+            b_lo, b_hi, b_flo, b_fhi, Eq.JUMP_WIDTH * b_hi, Eq.JUMP_SLOPE * load / b_hi, tol)):
+        # F_z(z) jumps across W (theta_tau moving between shear-failure windows): the wheel sits at the jump, on
+        # the side where the snow carries the load, as the towed wheel does (docs/model.md E3)
+        z = b_hi
+        res = load_residual(z, slip, prm, table, gx, gw, gq, out)
+        info[1] += 1
+        st = _settled(z, 0.0, z_lo, z_hi, f_lo, f_hi, load, tol, info)
+        info[2] = res
+        info[I_JUMP] = 1.0
+        return st
+    return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, tol, info)
 
 
 @kernel

@@ -106,6 +106,9 @@ class DrivenResult:
     """Force evaluations used."""
     components: dict
     """Parts of F_y and T (compression, flow, flow shear, internal) and the contact angles, N, N m, rad."""
+    discontinuity: bool = False
+    """True where F_z(z) jumps across W at this slip: the wheel sits at the jump, on the side where the snow
+    carries the load (docs/model.md E3), and vertical_force exceeds the load by the jump's step."""
 
     def next_state(self) -> SnowState:
         """The snow this wheel leaves for the next one in its rut."""
@@ -239,7 +242,7 @@ def _solve_at_slip(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: f
     ps.count += int(info[1])
     z = float(info[0])
     if status == Cp.SNOW:
-        return _result(ps, tyre, load, state, slip, z, "snow")
+        return _result(ps, tyre, load, state, slip, z, "snow", discontinuity=bool(info[Cp.I_JUMP] > 0.5))
     if status == Cp.GROUND:
         return _result(ps, tyre, load, state, slip, z, "ground")
     if status == Cp.IMMOBILIZED:
@@ -262,7 +265,7 @@ def _solve_at_slip(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: f
 
 
 def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z: float,
-            regime: str) -> DrivenResult:
+            regime: str, discontinuity: bool = False) -> DrivenResult:
     """The DrivenResult at (z, i): the pass fields as solver.chain.pass_fields derives them for a towed wheel."""
     out = ps.forces(z, slip)
     row = np.zeros(Ch.N_RES)
@@ -290,7 +293,8 @@ def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z
                         final_length=f["final_length"], next_depth=f["next_depth"],
                         carried_compression=f["carried_compression"], depth=state.depth,
                         pass_number=state.pass_number, evaluations=ps.count,
-                        components={**_components(out), "ground_Fy_N": g_pull, "ground_torque_Nm": g_torque})
+                        components={**_components(out), "ground_Fy_N": g_pull, "ground_torque_Nm": g_torque},
+                        discontinuity=discontinuity)
 
 
 def _components(out: np.ndarray) -> dict:

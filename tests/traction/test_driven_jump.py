@@ -1,0 +1,61 @@
+"""The driven wheel where F_z(z) jumps across W (theta_tau moving to another shear-failure window): it sits at the
+jump, on the side where the snow carries the load, as the towed wheel does (docs/model.md E3), instead of failing.
+
+The case: the forwarder's front tyre (710/45-26.5, 28.24 kN) in 0.338 m of estimated snow of 197 kg/m3 (the map
+cell where the example grid's emulator met its largest error): at slips 0.04-0.9 F_z - W jumps from about -2.4 kN
+to +1.5 kN between sinkages 0.3340 and 0.33425 m (measured with the force kernel below), so no sinkage carries
+exactly W. Before, every such slip raised not_converged and the machine's slip walk stopped at slip 0.03.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from snowwheel.forces import layout as Lay
+from snowwheel.machines import drive, resolve_machine
+from snowwheel.passes.run import SnowState, SolverOptions
+from snowwheel.snowpack import estimate_snow
+from snowwheel.traction import compiled as Cp
+from snowwheel.traction.driven import prepare, solve_driven
+from snowwheel.tyre.tyre import resolve_tyre
+
+
+@pytest.fixture(scope="module")
+def case():
+    m = resolve_machine("forwarder-8w")
+    snow = estimate_snow(density=197.0, liquid_water=0.0, grain_type="RG", warn=False, name="cell 197")
+    return m, snow, resolve_tyre(m.tyre_spec(0)), m.wheel_load(0)
+
+
+def _fz_minus_w(snow, tyre, load, depth, slip, z):
+    ps = prepare(snow, tyre, load, None, SnowState(depth=depth), "none", SolverOptions(), slip)[0]
+    out = np.zeros(Lay.N_OUT)
+    return Cp.load_residual(z, slip, ps.prm, ps.table, ps.rule.x, ps.rule.w, ps.rule.q, out)
+
+
+@pytest.mark.parametrize("slip", [0.04, 0.1, 0.5])
+def test_the_driven_wheel_sits_at_the_jump_on_the_carrying_side(case, slip):
+    _, snow, tyre, load = case
+    r = solve_driven(snow=snow, tyre=tyre, load=load, state=SnowState(depth=0.338), slip=slip)
+    assert r.regime == "snow" and r.discontinuity is True
+    assert 0.3340 < r.sinkage < 0.33425          # the jump, bracketed by the kernel's own F_z above
+    # the side returned carries the load; a micrometre shallower the snow does not (the jump is there)
+    assert r.vertical_force >= load
+    assert _fz_minus_w(snow, tyre, load, 0.338, slip, r.sinkage - 1e-6) < -SolverOptions().rtol * load
+    assert r.vertical_force - load < 0.2 * load   # by the jump's upper step (1.5 kN at slip 0.1, 3.6 kN at 0.5)
+
+
+def test_a_smooth_root_is_not_flagged(case):
+    _, snow, tyre, load = case
+    r = solve_driven(snow=snow, tyre=tyre, load=load, state=SnowState(depth=0.338), slip=0.02)
+    assert r.regime == "snow" and not r.discontinuity
+    assert abs(r.vertical_force - load) <= SolverOptions().rtol * load
+
+
+def test_the_machine_is_continuous_across_the_depths_of_the_jump(case):
+    """Across 0.335-0.341 m the spare drawbar pull moved from 69 kN to -2.8 kN (no-go) and back to 37 kN before
+    (the walk stopped where the front axle had no answer); now it changes by less than 2 % of the weight."""
+    m, snow, _, _ = case
+    spares = [drive(m, snow=snow, depth=d).spare_drawbar_pull for d in (0.335, 0.3375, 0.338, 0.3385, 0.341)]
+    assert all(math.isfinite(s) and s > 0 for s in spares)
+    assert max(spares) - min(spares) < 0.02 * m.weight
