@@ -1,6 +1,8 @@
 """The compiled driven wheel at slip (traction.compiled) against the Python root finding it replaced.
 
-The reference below is traction.driven._solve_at_slip as it was before the compiled path (commit 431889c):
+The reference below is traction.driven._solve_at_slip as it was before the compiled path (commit 431889c),
+with the near-top check added since (a wheel the deepest sinkage does not carry goes to the ground only where
+none of the TOP sinkages carries it):
 the same scan of F_z - W on 16 log-spaced sinkages, refined by scipy.optimize.brentq, each force a Python
 call into the force kernel. Both must give the same regime and the same sinkage to the solver tolerance.
 """
@@ -26,7 +28,11 @@ def reference(ps, tyre, load, state, slip, options):
         return "immobilized", math.nan
     f_max = ps.forces(zmax, slip)[Lay.O_FZ] - load
     if f_max < 0.0:
-        return ("immobilized", zmax) if state.depth > tyre.deflected_radius else ("ground", zmax)
+        # since the driven wheel's E3 reading: the shallowest of the near-top sinkages that carries the load
+        carried = [z for z in zmax * Cp.TOP if ps.forces(z, slip)[Lay.O_FZ] - load >= 0.0]
+        if not carried:
+            return ("immobilized", zmax) if state.depth > tyre.deflected_radius else ("ground", zmax)
+        zmax, f_max = carried[0], ps.forces(carried[0], slip)[Lay.O_FZ] - load
     zs = zmax * np.geomspace(1e-3, 1.0, 16)
     if ps.forces(zs[0], slip)[Lay.O_FZ] - load >= 0.0:
         return "error", "no_load_balance"
@@ -39,9 +45,7 @@ def reference(ps, tyre, load, state, slip, options):
         z_lo = z
     fz = lambda x: ps.forces(x, slip)[Lay.O_FZ] - load  # noqa: E731
     z = brentq(fz, z_lo, z_hi, xtol=1e-15, rtol=1e-15, maxiter=200)
-    if abs(fz(z)) > options.rtol * load:
-        return "error", "not_converged"
-    return "snow", z
+    return "snow", z  # at a jump of F_z across W too (E3): Brent's bracket collapses on the jump
 
 
 def _states():
@@ -75,7 +79,7 @@ def test_compiled_root_equals_the_python_root_finding(snow, tyre, load, state):
             continue
         # the same bracket refined to the last bits by two Brent implementations: the same root
         assert abs(d.sinkage - z_ref) <= 1e-9 * z_ref, slip
-        if regime == "snow":
+        if regime == "snow" and not d.discontinuity:
             assert abs(d.vertical_force - w) <= RTOL * w
         checked += 1
     assert checked >= 3

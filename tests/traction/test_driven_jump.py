@@ -59,3 +59,30 @@ def test_the_machine_is_continuous_across_the_depths_of_the_jump(case):
     spares = [drive(m, snow=snow, depth=d).spare_drawbar_pull for d in (0.335, 0.3375, 0.338, 0.3385, 0.341)]
     assert all(math.isfinite(s) and s > 0 for s in spares)
     assert max(spares) - min(spares) < 0.02 * m.weight
+
+
+@pytest.fixture(scope="module")
+def snow175():
+    return estimate_snow(density=175.0, liquid_water=0.0, grain_type="RG", warn=False, name="cell 175")
+
+
+def test_the_wheel_stops_where_the_snow_first_carries_it_though_the_deepest_sinkage_does_not(case, snow175):
+    """0.48 m of 175 kg/m3, slip 0.2: F_z - W crosses zero upwards near z = 0.447 m and falls to -24 kN within
+    6 mm of the ground (theta_tau jumping forward), so the deepest sinkage does not carry the load. Before, the
+    cold scan put the wheel on the ground there, and the warm start (from a neighbouring slip) found the snow's
+    root: the machine's spare pull alternated between 56 and 74 kN from one millimetre of depth to the next."""
+    _, _, tyre, load = case
+    assert _fz_minus_w(snow175, tyre, load, 0.48, 0.2, 0.48) < -0.5 * load       # the deepest sinkage
+    assert _fz_minus_w(snow175, tyre, load, 0.48, 0.2, 0.46) > 0.0                # 20 mm above it carries
+    r = solve_driven(snow=snow175, tyre=tyre, load=load, state=SnowState(depth=0.48), slip=0.2)
+    assert r.regime == "snow" and r.ground_force == 0.0
+    assert abs(r.vertical_force - load) <= SolverOptions().rtol * load
+    # the shallowest root: just above it the snow does not carry the load
+    assert 0.44 < r.sinkage < 0.46
+    assert _fz_minus_w(snow175, tyre, load, 0.48, 0.2, r.sinkage - 1e-4) < 0.0
+
+
+def test_the_machine_spare_pull_is_smooth_where_the_front_wheel_nears_the_ground(case, snow175):
+    m = case[0]
+    spares = [drive(m, snow=snow175, depth=d).spare_drawbar_pull for d in (0.476, 0.478, 0.480, 0.482, 0.484)]
+    assert max(spares) - min(spares) < 0.01 * m.weight      # 56.3 to 55.9 kN measured

@@ -24,6 +24,10 @@ from .ground import ground_pull
 SCAN_POINTS = 16         # log-spaced sinkages from SCAN_LOW z_max to z_max where F_z = W is first bracketed
 SCAN_LOW = 1e-3
 SCAN = np.geomspace(SCAN_LOW, 1.0, SCAN_POINTS)
+TOP = 1.0 - np.array([0.64, 0.32, 0.16, 0.08, 0.04, 0.02, 0.01, 0.005])
+"""Shares of the deepest sinkage checked, shallowest first, before a wheel that the deepest sinkage does not
+carry is put on the ground: F_z(z) can fall across W near the ground (theta_tau jumping to a shear-failure
+window further forward, docs/model.md E3), and the wheel stops where the snow first carries it."""
 MAX_BRENT = 200
 BRENT_XTOL = 1e-15       # the cold root to the last bits (as scipy.optimize.brentq with xtol = rtol = 1e-15)
 WARM_STEPS = 10          # secant steps of the warm start before it falls back to the scan
@@ -94,6 +98,22 @@ def _root(lo, hi, flo, fhi, ftol, slip, prm, table, gx, gw, gq, out, info):
 
 
 @kernel
+def _below_deepest(f_deep, zmax, slip, prm, table, gx, gw, gq, out, info):
+    """Where F_z - W = f_deep < 0 at the deepest sinkage zmax (``out`` there): (-1, z, F_z - W) at the shallowest
+    of the TOP sinkages where the snow carries the load (the caller scans below it), else (GROUND or IMMOBILIZED,
+    0, 0) with ``out`` back at zmax."""
+    deep = out.copy()
+    for j in range(TOP.size):
+        z = zmax * TOP[j]
+        f = load_residual(z, slip, prm, table, gx, gw, gq, out)
+        info[1] += 1
+        if math.isfinite(f) and f >= 0.0:
+            return -1, z, f
+    out[:] = deep
+    return _short_at_deepest(f_deep, zmax, prm[P_LOAD], prm[P_DEPTH], prm, info), 0.0, 0.0
+
+
+@kernel
 def _short_at_deepest(f, zmax, load, depth, prm, info):
     """Where F_z - W = f < 0 at the deepest sinkage zmax: IMMOBILIZED (the snow is deeper than r_d; info[2] what
     the snow carries) or GROUND, info[0] = zmax."""
@@ -106,10 +126,10 @@ def _short_at_deepest(f, zmax, load, depth, prm, info):
 
 @kernel
 def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
-    """traction.driven's algorithm: F_z - W at the deepest sinkage (ground or immobilized where negative),
-    then on SCAN sinkages up to it, the first sign change refined by Brent."""
+    """traction.driven's algorithm: F_z - W at the deepest sinkage; where negative, at the TOP sinkages (ground or
+    immobilized where none carries the load, else the scan below the shallowest that does); then on SCAN
+    sinkages up to it, the first sign change refined by Brent."""
     load = prm[P_LOAD]
-    depth = prm[P_DEPTH]
     zmax = Eq.max_sinkage(prm)
     f_max = load_residual(zmax, slip, prm, table, gx, gw, gq, out)
     info[1] += 1
@@ -117,7 +137,11 @@ def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
     if not math.isfinite(f_max):
         return NOT_FINITE
     if f_max < 0.0:
-        return _short_at_deepest(f_max, zmax, load, depth, prm, info)
+        st, z_top, f_top = _below_deepest(f_max, zmax, slip, prm, table, gx, gw, gq, out, info)
+        if st >= 0:
+            return st
+        zmax = z_top  # the snow carries the load above the deepest sinkage: the scan below that
+        f_max = f_top
     z_lo = zmax * SCAN[0]
     f_lo = load_residual(z_lo, slip, prm, table, gx, gw, gq, out)
     info[1] += 1
@@ -208,9 +232,9 @@ def driven_at_slip(prm, table, gx, gw, gq, slip, rtol, ftol, guess, out, info):
 @kernel
 def _warm(slip, prm, table, gx, gw, gq, rtol, ftol, guess, power, out, info):
     """Warm start: power-law secant steps in log z from guess z_max, kept inside the bracket seen; -1 where it
-    does not settle within WARM_STEPS (the caller scans)."""
+    does not settle within WARM_STEPS, or where the deepest sinkage falls short and a TOP sinkage carries the
+    load (the caller scans)."""
     load = prm[P_LOAD]
-    depth = prm[P_DEPTH]
     zmax = Eq.max_sinkage(prm)
     z_floor = zmax * SCAN[0]
     tol = min(ftol, rtol * load) if ftol > 0.0 else 1e-3 * rtol * load
@@ -223,7 +247,7 @@ def _warm(slip, prm, table, gx, gw, gq, rtol, ftol, guess, power, out, info):
     if not math.isfinite(f0):
         return -1
     if x0 >= zmax and f0 < 0.0:
-        return _short_at_deepest(f0, zmax, load, depth, prm, info)
+        return _below_deepest(f0, zmax, slip, prm, table, gx, gw, gq, out, info)[0]  # -1: the cold scan
     p = power if POWER_MIN < power < POWER_MAX else WARM_POWER
     y0 = math.log1p(f0 / load) if f0 > -load else -math.inf
     for _ in range(WARM_STEPS):
@@ -255,7 +279,7 @@ def _warm(slip, prm, table, gx, gw, gq, rtol, ftol, guess, power, out, info):
         if not math.isfinite(f1):
             return -1
         if x1 >= zmax and f1 < 0.0:
-            return _short_at_deepest(f1, zmax, load, depth, prm, info)
+            return _below_deepest(f1, zmax, slip, prm, table, gx, gw, gq, out, info)[0]
         y1 = math.log1p(f1 / load) if f1 > -load else -math.inf
         if math.isfinite(y0) and math.isfinite(y1) and x1 != x0:
             q = (y1 - y0) / (math.log(x1) - math.log(x0))
