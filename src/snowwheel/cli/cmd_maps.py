@@ -79,8 +79,12 @@ def register(app: typer.Typer) -> None:
         passes: int = typer.Option(1, "--passes", help="machine passes over the same ground (the verdict of the "
                                    "last, the rut after all; needs machines.drive(..., passes=))"),
         slope: Optional[str] = typer.Option(None, "--slope", help="terrain slope: a grade (10%, 5 deg) or a NetCDF/"
-                                            "Zarr grid with a slope variable in percent or degrees on the map's "
-                                            "grid (taken uphill; GeoTIFF: convert it first)"),
+                                            "Zarr grid with a slope variable in percent or degrees covering the "
+                                            "map's cells (taken uphill; regridded where on other coordinates)"),
+        slope_regrid: str = typer.Option("linear", "--slope-regrid", help="a slope raster on other coordinates: "
+                                         "linear (bilinear) or nearest"),
+        slope_units: Optional[str] = typer.Option(None, "--slope-units", help="units of a slope raster that "
+                                                  "carries none: percent or degrees"),
         exact: bool = typer.Option(False, "--exact", help="the full model in every cell instead of the emulator"),
         mapping: Optional[Path] = typer.Option(None, "--mapping", help="TOML [variables] role = name"),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="a Dask scheduler, tcp://HOST:8786"),
@@ -104,6 +108,7 @@ def register(app: typer.Typer) -> None:
 
         from ..maps import run_map
         s = run_map(file, output, machine=machine, passes=passes, exact=exact, mapping=mapping, model=model, slope=slope,
+                    slope_regrid=slope_regrid, slope_units=slope_units,
                     scheduler=scheduler, workers=workers, resume=resume, overwrite=overwrite, check_sample=check,
                     chunk_cells=chunk_cells, max_solves=max_solves, table=table)
         if as_json:

@@ -95,10 +95,11 @@ def _layout(da):
 
 def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, max_solves, slope) -> str:
     st = Path(path).stat()
+    slope, *slope_options = slope            # (the slope, how a raster is regridded, its units where it has none)
     slope_key = slope
     if slope is not None and Path(str(slope)).exists():
         ss = Path(str(slope)).stat()
-        slope_key = [str(Path(str(slope)).resolve()), ss.st_size, ss.st_mtime_ns]
+        slope_key = [str(Path(str(slope)).resolve()), ss.st_size, ss.st_mtime_ns, *slope_options]
     key = json.dumps({"input": str(Path(path).resolve()), "size": st.st_size, "mtime": st.st_mtime_ns,
                       "machine": machine.to_dict(), "passes": passes, "exact": exact, "mapping": mapping,
                       "model": model_name, "sample": sample, "seed": seed, "max_solves": max_solves,
@@ -159,13 +160,17 @@ def _cell_call(model, machine, c):
 
 
 def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapping=None, model=None,
-            slope=None, scheduler: str | None = None, workers: int | None = None, resume: bool = False,
+            slope=None,
+            slope_regrid: str = "linear", slope_units: str | None = None,
+            scheduler: str | None = None, workers: int | None = None, resume: bool = False,
             overwrite: bool = False, check_sample: int = CHECK_SAMPLE, seed: int = 0, chunk_cells: int = 2000,
             max_solves: int = MAX_SOLVES, table=None, progress=None) -> MapSummary:
     """Map ``machine``'s verdict over the grid at ``path`` into the Zarr store ``output`` (docs/maps.md);
     ``slope``: None (level), a grade ('10%', '5 deg', 0.1) or a grid file with a slope variable; ``table``: an
     emulator table to use instead of building one (a Table, or the path of a store's _snowwheel/emulator.json or
-    of a map store), of this machine and passes and covering the map's cells."""
+    of a map store), of this machine and passes and covering the map's cells. A slope raster on other coordinates
+    that cover the map's is regridded to its cells (``slope_regrid``: 'linear', bilinear, or 'nearest');
+    ``slope_units`` ('percent', 'degrees') are those of a raster that carries none (a GeoTIFF)."""
     import time as _time
 
     import xarray as xr
@@ -189,7 +194,7 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     tdim, space = _layout(depth)
     dims = ([tdim] if tdim else []) + space
     depth, rho, lw = (a.transpose(*dims) for a in xr.broadcast(depth, rho, lw))
-    grade, desc["slope"] = read_slope(slope, depth, space)
+    grade, desc["slope"] = read_slope(slope, depth, space, regrid=slope_regrid, units=slope_units)
     if grade is None:
         sl = None
     elif isinstance(grade, float):
@@ -199,7 +204,8 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     final = Path(output)
     out = work_path(final)            # a NetCDF output is written as a Zarr work store, converted when done
     given = None if table is None or exact else _given_table(table, m, passes)
-    identity = _identity(path, m, passes, exact, mapping_table, model_name, check_sample, seed, max_solves, slope)
+    identity = _identity(path, m, passes, exact, mapping_table, model_name, check_sample, seed, max_solves,
+                         (slope, slope_regrid, slope_units))
     if given is not None:
         identity = hashlib.sha256((identity + given.identity()).encode()).hexdigest()
     if final != out and final.exists() and not overwrite:

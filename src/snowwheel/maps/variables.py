@@ -237,14 +237,20 @@ def open_grid(path, what: str = "FILE"):
 
 
 SLOPE_NAMES = ("slope", "slope_pct", "slope_deg", "terrain_slope")
+SLOPE_REGRID = {"linear": "bilinear interpolation", "nearest": "the nearest raster cell"}
+"""How a slope raster on another grid is brought to the map's cells (xarray ``interp``, through SciPy)."""
 
 
-def read_slope(spec, like, space: list[str]):
+def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: str | None = None):
     """The terrain slope as rise over run, taken uphill: None -> None (level ground); a grade ('10%', '5 deg', 0.1)
     -> that constant; a grid file -> its slope variable (named slope, or its only variable) in percent or degrees
-    (its units attribute, read with pint), on the map's own spatial coordinates ``space`` of ``like`` (a snow
-    DataArray), else one line. Returns (grade: float or DataArray over ``space``, description)."""
+    (its units attribute, read with pint; ``units`` where it has none), on the map's spatial dimensions ``space``
+    of ``like`` (a snow DataArray): on the map's own coordinates as it is, on other coordinates that cover the
+    map's cells regridded to them (``regrid``: 'linear', bilinear, or 'nearest'), else one line. Returns (grade:
+    float or DataArray over ``space`` on ``like``'s coordinates, description)."""
     from ..machines.machine import parse_grade
+    if regrid not in SLOPE_REGRID:
+        raise InputError("slope_regrid", regrid, "linear (bilinear) or nearest")
     if spec is None:
         return None, "level ground (no slope given)"
     p = Path(str(spec))
@@ -264,17 +270,50 @@ def read_slope(spec, like, space: list[str]):
     if sorted(da.dims) != sorted(space):
         raise InputError("slope", str(spec), f"a slope on the map's dimensions {tuple(space)} (variable {name!r} "
                          f"has {tuple(da.dims)})")
+    given = str(da.attrs.get("units", "")).strip()
+    if given and units and _slope_units(given, name) != _slope_units(units, name):
+        raise InputError("slope_units", units, f"the raster's own units {given!r} (variable {name!r}) or none")
+    da, how = on_map_grid(da, like, space, regrid, str(spec))
+    used = given or (units or "").strip()
+    fac, angle = _slope_units(used, name)
+    grade = np.tan(da * fac) if angle else da * fac
+    return grade, f"{name} from {p.name} ({used}{'' if given else ', as given by slope_units'}), {how}, taken uphill"
+
+
+def on_map_grid(da, like, space: list[str], method: str, what: str):
+    """``da`` (dims ``space``) on ``like``'s coordinates, loaded: as it is where its coordinates are the map's
+    (within 1e-6 of the largest), else regridded by xarray's ``interp`` (``method`` linear or nearest) where they
+    cover the map's cells (within that tolerance); a raster that does not cover them is one line naming both
+    extents. Returns (the DataArray over ``space``, how it was brought to the map's cells)."""
+    moved = []
     for dim in space:
-        a, b = np.asarray(like[dim].values), np.asarray(da[dim].values) if dim in da.coords else None
-        if b is None or a.shape != b.shape or not np.allclose(a.astype(float), b.astype(float), rtol=0.0,
-                                                                atol=1e-6 * max(1.0, float(np.abs(a).max()))):
-            raise InputError("slope", str(spec), f"a slope on the map's grid (its {dim} coordinates differ from "
-                             "the snow grid's: regrid it first)")
-    units = str(da.attrs.get("units", "")).strip()
-    fac, angle = _slope_units(units, name)
-    vals = da.transpose(*space)
-    grade = np.tan(vals * fac) if angle else vals * fac
-    return grade, f"{name} from {p.name} ({units}), taken uphill"
+        if dim not in da.coords:
+            raise InputError("slope", what, f"a slope raster with {dim} coordinates")
+        a = np.asarray(like[dim].values, dtype=float)
+        b = np.asarray(da[dim].values, dtype=float)
+        tol = 1e-6 * max(1.0, float(np.abs(a).max()))
+        if a.shape == b.shape and np.allclose(a, b, rtol=0.0, atol=tol):
+            continue
+        lo, hi = float(b.min()), float(b.max())
+        if lo > a.min() + tol or hi < a.max() - tol:
+            raise InputError("slope", what, f"a slope raster covering the map's cells (its {dim} {lo:.6g} to "
+                             f"{hi:.6g} does not cover the map's {a.min():.6g} to {a.max():.6g})")
+        da = da.sortby(dim)
+        b = np.sort(b)
+        i0 = max(0, int(np.searchsorted(b, a.min(), side="right")) - 1)
+        i1 = min(b.size, int(np.searchsorted(b, a.max(), side="left")) + 1)
+        da = da.isel({dim: slice(i0, i1)})           # only the part over the map is read
+        moved.append((dim, np.clip(a, lo, hi), b.size, lo, hi))
+    da = da.transpose(*space).load()
+    if moved:
+        shape = " x ".join(str(da.sizes[d]) for d in space)
+        da = da.interp({dim: t for dim, t, *_ in moved}, method=method, assume_sorted=True)
+        how = (f"regridded to the map's cells by {SLOPE_REGRID[method]} (xarray interp, SciPy) from its "
+               + ", ".join(f"{dim} {lo:.6g} to {hi:.6g} ({n} values)" for dim, _t, n, lo, hi in moved)
+               + f" ({shape} cells read)")
+    else:
+        how = "on the map's own grid"
+    return da.assign_coords({d: like[d].values for d in space}), how
 
 
 def _slope_units(units: str, name: str):
