@@ -85,3 +85,81 @@ def test_a_raster_that_does_not_cover_the_map_is_refused(example_nc, tmp_path):
         read_slope(tmp_path / "east.nc", like, ["latitude", "longitude"], units="degrees")
     with pytest.raises(InputError, match=r"slope_regrid = 'cubic' is invalid"):
         read_slope(tmp_path / "east.nc", like, ["latitude", "longitude"], regrid="cubic")
+
+
+TM35FIN_WKT = ('PROJCS["ETRS89 / TM35FIN(E,N)",GEOGCS["ETRS89",DATUM["European_Terrestrial_Reference_System_1989",'
+               'SPHEROID["GRS 1980",6378137,298.257222101,AUTHORITY["EPSG","7019"]],AUTHORITY["EPSG","6258"]],'
+               'PRIMEM["Greenwich",0,AUTHORITY["EPSG","8901"]],UNIT["degree",0.0174532925199433,'
+               'AUTHORITY["EPSG","9122"]],AUTHORITY["EPSG","4258"]],PROJECTION["Transverse_Mercator"],'
+               'PARAMETER["latitude_of_origin",0],PARAMETER["central_meridian",27],PARAMETER["scale_factor",0.9996],'
+               'PARAMETER["false_easting",500000],PARAMETER["false_northing",0],UNIT["metre",1,'
+               'AUTHORITY["EPSG","9001"]],AXIS["Easting",EAST],AXIS["Northing",NORTH],AUTHORITY["EPSG","3067"]]')
+
+
+def _projected(path, grid_mapping=True, x=None, y=None):
+    """A small snow grid on ETRS-TM35FIN x / y (m): 2 days x 4 x 3 cells of 1 km, water equivalent and density,
+    the grid mapping named by both (or none)."""
+    x = 400500.0 + 1000.0 * np.arange(3) if x is None else x
+    y = 7000500.0 + 1000.0 * np.arange(4) if y is None else y
+    gm = {"grid_mapping": "tm35fin"} if grid_mapping else {}
+    shape = (2, y.size, x.size)
+    ds = xr.Dataset({"sd": (("time", "y", "x"), np.full(shape, 0.075), {"units": "m", **gm,
+                                                                         "standard_name": "lwe_thickness_of_surface_snow_amount"}),
+                     "rsn": (("time", "y", "x"), np.full(shape, 250.0), {"units": "kg m-3", **gm})},
+                    coords={"time": np.array(["2024-01-01", "2024-01-02"], dtype="datetime64[ns]"), "y": y, "x": x})
+    if grid_mapping:
+        ds["tm35fin"] = xr.DataArray(np.int32(0), attrs={"grid_mapping_name": "transverse_mercator",
+                                                         "longitude_of_central_meridian": 27.0,
+                                                         "scale_factor_at_central_meridian": 0.9996,
+                                                         "false_easting": 500000.0, "crs_wkt": TM35FIN_WKT})
+    ds.to_netcdf(path)
+    return path
+
+
+def test_lat_lon_input_gets_a_wgs84_crs_and_cf_coordinates(example_nc, tmp_path):
+    """ERA5-Land-like input on latitude/longitude without a grid mapping: the store (Zarr and NetCDF) has a CF
+    latitude_longitude grid mapping on WGS 84 that every data variable names, and CF coordinate attributes."""
+    from snowwheel.maps.crs import epsg_code
+    for out in (tmp_path / "m.zarr", tmp_path / "m.nc"):
+        run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=20, check_sample=0)
+        ds = xr.open_zarr(out) if out.suffix == ".zarr" else xr.open_dataset(out)
+        crs = ds["crs"].attrs
+        assert crs["grid_mapping_name"] == "latitude_longitude"
+        assert crs["semi_major_axis"] == 6378137.0 and crs["inverse_flattening"] == 298.257223563
+        assert crs["longitude_of_prime_meridian"] == 0.0
+        assert crs["crs_wkt"].endswith('AUTHORITY["EPSG","4326"]]') and epsg_code(crs) == 4326
+        assert "WGS 84 datum" in crs["comment"]
+        for v in ("verdict", "reason", "spare_drawbar_pull_N", "max_slope_pct", "motion_resistance_N",
+                  "rut_depth_m", "clearance_margin_m"):
+            assert ds[v].attrs["grid_mapping"] == "crs", v
+        assert {k: ds.latitude.attrs[k] for k in ("standard_name", "units", "axis")} == \
+            {"standard_name": "latitude", "units": "degrees_north", "axis": "Y"}
+        assert {k: ds.longitude.attrs[k] for k in ("standard_name", "units", "axis")} == \
+            {"standard_name": "longitude", "units": "degrees_east", "axis": "X"}
+        assert ds.time.attrs["standard_name"] == "time" and ds.time.attrs["axis"] == "T"
+        assert json.loads(ds.attrs["input_variables"])["crs"].startswith("EPSG:4326, latitude/longitude of the "
+                                                                         "input taken on the WGS 84 datum")
+        assert ds.cf["latitude"].name == "latitude"          # cf-xarray finds the coordinates by their attributes
+
+
+def test_a_projected_input_keeps_its_grid_mapping(tmp_path):
+    """A grid on ETRS-TM35FIN naming its grid mapping: the store copies it (its WKT's own EPSG code is 3067, not
+    the datum's 4258 or the metre's 9001), every data variable names it, x and y get their CF standard names and
+    axes and keep having no units where the input gives none; a grid with neither a grid mapping nor lat/lon gets
+    no CRS, and says so."""
+    from snowwheel.maps.crs import epsg_code
+    run_map(_projected(tmp_path / "tm.nc"), tmp_path / "tm.zarr", machine="forwarder-8w", model=SYN,
+            check_sample=0)
+    ds = xr.open_zarr(tmp_path / "tm.zarr")
+    assert ds["tm35fin"].attrs["grid_mapping_name"] == "transverse_mercator" and epsg_code(ds.tm35fin.attrs) == 3067
+    assert all(ds[v].attrs["grid_mapping"] == "tm35fin" for v in ("verdict", "reason", "rut_depth_m"))
+    assert ds.x.attrs == {"standard_name": "projection_x_coordinate", "axis": "X"}
+    assert ds.y.attrs == {"standard_name": "projection_y_coordinate", "axis": "Y"}
+    assert json.loads(ds.attrs["input_variables"])["crs"] == \
+        "the input's grid mapping 'tm35fin' copied (EPSG:3067)"
+    assert set(np.unique(ds.verdict.values)) <= {"go", "no-go"}            # 0.075 m w.e. at 250 kg/m3: 0.3 m
+    run_map(_projected(tmp_path / "plain.nc", grid_mapping=False), tmp_path / "plain.zarr", machine="forwarder-8w",
+            model=SYN, check_sample=0)
+    ds = xr.open_zarr(tmp_path / "plain.zarr")
+    assert "crs" not in ds.variables and "grid_mapping" not in ds.verdict.attrs
+    assert json.loads(ds.attrs["input_variables"])["crs"].startswith("none: the input names no grid mapping")

@@ -30,6 +30,7 @@ from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, check_passes
     machine_cell
 from .emulator import MAX_SOLVES, Table, build_table, check_error, emulate, table_axes
 from ..sweeps.store import to_netcdf, work_path
+from .crs import cf_coordinates, output_grid_mapping
 from .variables import open_grid, read_slope, snow_inputs
 
 META = "_snowwheel"
@@ -373,7 +374,8 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
     from ..sweeps.store import atomic_write_text
     shape = depth.shape
     chunks = tuple(rows if d == space[0] else s for d, s in zip(dims, shape))
-    coords = {d: ds[d] for d in dims if d in ds.coords}
+    coords = cf_coordinates(ds, dims)           # the input's coordinates, with the CF attributes they lack
+    gm_name, gm_var, desc["crs"] = output_grid_mapping(ds, space)
     v = {"verdict": (dims, da.full(shape, "", dtype="<U7", chunks=chunks),
                      {"long_name": "machine verdict", "comment": "go | no-go | bad (input missing or out of range) | "
                       "no-snow (under 1 cm) | failed (numerical failure; see reason)"}),
@@ -382,7 +384,6 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
     for k in NUMBERS:
         v[k] = (dims, da.full(shape, np.nan, dtype="float64", chunks=chunks),
                 {"units": UNITS[k], "long_name": LONG_NAMES[k]})
-    grid_mapping = depth.attrs.get("grid_mapping")
     attrs = {"Conventions": "CF-1.10", "title": f"snowwheel trafficability map: {m.name}",
              "institution": "snowwheel", "source": f"snowwheel {__version__}",
              "history": f"{_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}: snowwheel map",
@@ -392,10 +393,10 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
              "input_title": str(ds.attrs.get("title", "")), "input_source": str(ds.attrs.get("source", "")),
              "complete": 0}
     out_ds = xr.Dataset(v, coords=coords, attrs=attrs)
-    if grid_mapping and grid_mapping in ds.variables:
-        out_ds[grid_mapping] = ds[grid_mapping]
+    if gm_name is not None:                     # every data variable names the CRS
+        out_ds[gm_name] = gm_var
         for k in ("verdict", "reason", *NUMBERS):
-            out_ds[k].attrs["grid_mapping"] = grid_mapping
+            out_ds[k].attrs["grid_mapping"] = gm_name
     tmp = out.with_name(f".{out.name}.creating-{os.getpid()}")
     if tmp.exists():
         shutil.rmtree(tmp)
