@@ -52,19 +52,24 @@ def test_a_planar_slope_regridded_bilinearly_is_exact(example_nc, tmp_path):
     np.testing.assert_allclose(gdeg.values, near.values, rtol=1e-12)      # nearest: the node's own angle
 
 
-def test_a_regridded_slope_in_the_map_and_its_provenance(example_nc, tmp_path):
-    """The synthetic spare pull falls by 1e5 N per unit slope, its verdict does not depend on slope: the map on the
-    regridded plane differs from the level map by 1e5 N x the plane at each cell."""
-    _raster(RASTER_LAT, RASTER_LON).to_netcdf(tmp_path / "slope.nc")
+def map_on_the_plane(example_nc, tmp_path, slope_file):
+    """The synthetic spare pull falls by 1e5 N per unit slope, its verdict does not depend on slope: the map on a
+    raster of the plane, regridded, differs from the level map by 1e5 N x the plane at each cell (asserted).
+    Returns (the level map, the store's slope provenance)."""
     kw = dict(machine="forwarder-8w", model=SYN, exact=True, workers=0, chunk_cells=40)
     flat = xr.open_zarr(run_map(example_nc, tmp_path / "flat.zarr", **kw).output)
-    on = xr.open_zarr(run_map(example_nc, tmp_path / "on.zarr", slope=tmp_path / "slope.nc", **kw).output)
+    on = xr.open_zarr(run_map(example_nc, tmp_path / "on.zarr", slope=slope_file, **kw).output)
     la, lo = np.meshgrid(flat.latitude.values, flat.longitude.values, indexing="ij")
     ok = np.isfinite(flat.spare_drawbar_pull_N.values)
     assert ok.sum() > 100 and (flat.verdict.values == on.verdict.values).all()
     np.testing.assert_allclose((flat.spare_drawbar_pull_N - on.spare_drawbar_pull_N).values[ok],
                                np.broadcast_to(1.0e3 * _plane_pct(la, lo), ok.shape)[ok], rtol=1e-9)
-    prov = json.loads(on.attrs["input_variables"])["slope"]
+    return flat, json.loads(on.attrs["input_variables"])["slope"]
+
+
+def test_a_regridded_slope_in_the_map_and_its_provenance(example_nc, tmp_path):
+    _raster(RASTER_LAT, RASTER_LON).to_netcdf(tmp_path / "slope.nc")
+    _flat, prov = map_on_the_plane(example_nc, tmp_path, tmp_path / "slope.nc")
     assert prov.startswith("slope from slope.nc (percent), regridded to the map's cells by bilinear")
 
 
@@ -103,8 +108,8 @@ def _projected(path, grid_mapping=True, x=None, y=None):
     y = 7000500.0 + 1000.0 * np.arange(4) if y is None else y
     gm = {"grid_mapping": "tm35fin"} if grid_mapping else {}
     shape = (2, y.size, x.size)
-    ds = xr.Dataset({"sd": (("time", "y", "x"), np.full(shape, 0.075), {"units": "m", **gm,
-                                                                         "standard_name": "lwe_thickness_of_surface_snow_amount"}),
+    swe = {"units": "m", "standard_name": "lwe_thickness_of_surface_snow_amount", **gm}
+    ds = xr.Dataset({"sd": (("time", "y", "x"), np.full(shape, 0.075), swe),
                      "rsn": (("time", "y", "x"), np.full(shape, 250.0), {"units": "kg m-3", **gm})},
                     coords={"time": np.array(["2024-01-01", "2024-01-02"], dtype="datetime64[ns]"), "y": y, "x": x})
     if grid_mapping:
@@ -163,3 +168,23 @@ def test_a_projected_input_keeps_its_grid_mapping(tmp_path):
     ds = xr.open_zarr(tmp_path / "plain.zarr")
     assert "crs" not in ds.variables and "grid_mapping" not in ds.verdict.attrs
     assert json.loads(ds.attrs["input_variables"])["crs"].startswith("none: the input names no grid mapping")
+
+
+def test_a_netcdf_slope_in_another_crs_is_refused(tmp_path):
+    """A slope raster whose grid mapping names EPSG:3035 on a map in EPSG:3067 is refused in one line; one naming
+    3067 (on 500 m cells covering the map's 1 km cells) is regridded: a plane in x and y, exactly."""
+    snow = xr.open_dataset(_projected(tmp_path / "tm.nc"))
+    x, y = 400000.0 + 500.0 * np.arange(7), 7000000.0 + 500.0 * np.arange(9)
+    plane = 1.0 + 0.002 * (x[None, :] - 400000.0) + 0.001 * (y[:, None] - 7000000.0)          # percent
+    for code, wkt in ((3035, TM35FIN_WKT.replace('"3067"', '"3035"')), (3067, TM35FIN_WKT)):
+        ds = xr.Dataset({"slope": (("y", "x"), plane, {"units": "percent", "grid_mapping": "gm"}),
+                         "gm": ((), 0, {"crs_wkt": wkt})}, coords={"x": x, "y": y})
+        ds.to_netcdf(tmp_path / f"s{code}.nc")
+    crs = (3067, "grid mapping 'tm35fin': EPSG:3067")
+    with pytest.raises(InputError) as e:
+        read_slope(tmp_path / "s3035.nc", snow.rsn.isel(time=0), ["y", "x"], crs=crs)
+    assert str(e.value).endswith("a slope raster in the map's CRS EPSG:3067 (it is in EPSG:3035: reproject it, "
+                                 "e.g. gdalwarp -t_srs EPSG:3067)")
+    g, _ = read_slope(tmp_path / "s3067.nc", snow.rsn.isel(time=0), ["y", "x"], crs=crs)
+    want = 1.0 + 0.002 * (snow.x.values[None, :] - 400000.0) + 0.001 * (snow.y.values[:, None] - 7000000.0)
+    np.testing.assert_allclose(g.values, want / 100.0, rtol=1e-12)

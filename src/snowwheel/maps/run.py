@@ -30,7 +30,7 @@ from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, check_passes
     machine_cell
 from .emulator import MAX_SOLVES, Table, build_table, check_error, emulate, table_axes
 from ..sweeps.store import to_netcdf, work_path
-from .crs import cf_coordinates, output_grid_mapping
+from .crs import cf_coordinates, grid_epsg, output_grid_mapping
 from .variables import open_grid, read_slope, snow_inputs
 
 META = "_snowwheel"
@@ -195,7 +195,8 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     tdim, space = _layout(depth)
     dims = ([tdim] if tdim else []) + space
     depth, rho, lw = (a.transpose(*dims) for a in xr.broadcast(depth, rho, lw))
-    grade, desc["slope"] = read_slope(slope, depth, space, regrid=slope_regrid, units=slope_units)
+    grade, desc["slope"] = read_slope(slope, depth, space, regrid=slope_regrid, units=slope_units,
+                                      crs=grid_epsg(ds, space))
     if grade is None:
         sl = None
     elif isinstance(grade, float):

@@ -209,6 +209,9 @@ def wetness_from_temperature(temperature_k):
 
 GRIB_SUFFIXES = (".grib", ".grib1", ".grib2", ".grb", ".grb1", ".grb2")
 GEOTIFF_SUFFIXES = (".tif", ".tiff", ".geotiff")
+GEOGRAPHIC_EPSG = (4326, 4258)
+"""Geographic CRSs (WGS 84, ETRS89) whose latitude/longitude are taken as the map's (they differ by under a
+metre, far below a grid cell)."""
 
 
 def open_grid(path, what: str = "FILE"):
@@ -219,8 +222,8 @@ def open_grid(path, what: str = "FILE"):
     if not p.exists():
         raise InputError(what, str(path), "an existing NetCDF, Zarr or GRIB file")
     if p.suffix.lower() in GEOTIFF_SUFFIXES:
-        raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (GeoTIFF needs rioxarray, which snowwheel "
-                         "does not depend on: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
+        raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (a GeoTIFF is read only as a --slope "
+                         "raster: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
     try:
         if p.is_dir() or p.suffix == ".zarr":
             return xr.open_zarr(p)
@@ -241,13 +244,15 @@ SLOPE_REGRID = {"linear": "bilinear interpolation", "nearest": "the nearest rast
 """How a slope raster on another grid is brought to the map's cells (xarray ``interp``, through SciPy)."""
 
 
-def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: str | None = None):
+def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: str | None = None, crs=None):
     """The terrain slope as rise over run, taken uphill: None -> None (level ground); a grade ('10%', '5 deg', 0.1)
     -> that constant; a grid file -> its slope variable (named slope, or its only variable) in percent or degrees
     (its units attribute, read with pint; ``units`` where it has none), on the map's spatial dimensions ``space``
     of ``like`` (a snow DataArray): on the map's own coordinates as it is, on other coordinates that cover the
-    map's cells regridded to them (``regrid``: 'linear', bilinear, or 'nearest'), else one line. Returns (grade:
-    float or DataArray over ``space`` on ``like``'s coordinates, description)."""
+    map's cells regridded to them (``regrid``: 'linear', bilinear, or 'nearest'), else one line; a GeoTIFF
+    (``geotiff_slope``) likewise. ``crs``: (EPSG code or None, what it is) of the snow grid (``crs.grid_epsg``): a
+    raster in another CRS is refused. Returns (grade: float or DataArray over ``space`` on ``like``'s
+    coordinates, description)."""
     from ..machines.machine import parse_grade
     if regrid not in SLOPE_REGRID:
         raise InputError("slope_regrid", regrid, "linear (bilinear) or nearest")
@@ -257,16 +262,13 @@ def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: s
     if not p.exists():
         g = parse_grade(spec)
         return g, f"constant {100 * g:g} % (rise over run {g:g})"
-    ds = open_grid(p, "slope")
-    names = [v for v in ds.data_vars if str(v).lower() in SLOPE_NAMES] or \
-        [v for v in ds.data_vars if "slope" in str(v).lower() or "slope" in str(ds[v].attrs.get("long_name", ""))]
-    if not names and len(ds.data_vars) == 1:
-        names = list(ds.data_vars)
-    if len(names) != 1:
-        raise InputError("slope", str(spec), f"a grid with one slope variable (named slope; found "
-                         f"{', '.join(map(str, ds.data_vars)) or 'none'})")
-    name = names[0]
-    da = ds[name].squeeze(drop=True)
+    if p.suffix.lower() in GEOTIFF_SUFFIXES:
+        da, name = geotiff_slope(p, like, space, crs), "slope"
+        if not da.attrs.get("units") and not units:
+            raise InputError("slope_units", None, f"percent or degrees: the GeoTIFF {p.name} names no units "
+                             "(--slope-units)")
+    else:
+        da, name = _grid_slope(p, space, crs)
     if sorted(da.dims) != sorted(space):
         raise InputError("slope", str(spec), f"a slope on the map's dimensions {tuple(space)} (variable {name!r} "
                          f"has {tuple(da.dims)})")
@@ -278,6 +280,71 @@ def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: s
     fac, angle = _slope_units(used, name)
     grade = np.tan(da * fac) if angle else da * fac
     return grade, f"{name} from {p.name} ({used}{'' if given else ', as given by slope_units'}), {how}, taken uphill"
+
+
+def _grid_slope(p: Path, space, crs):
+    """The slope variable of a NetCDF / Zarr raster (named slope, or its only variable), in the snow grid's CRS."""
+    from .crs import grid_epsg
+    ds = open_grid(p, "slope")
+    names = [v for v in ds.data_vars if str(v).lower() in SLOPE_NAMES] or \
+        [v for v in ds.data_vars if "slope" in str(v).lower() or "slope" in str(ds[v].attrs.get("long_name", ""))]
+    if not names and len(ds.data_vars) == 1:
+        names = list(ds.data_vars)
+    if len(names) != 1:
+        raise InputError("slope", str(p), f"a grid with one slope variable (named slope; found "
+                         f"{', '.join(map(str, ds.data_vars)) or 'none'})")
+    if crs is not None and crs[0] is not None and all(d in ds.coords for d in space):
+        code, _what = grid_epsg(ds, space)
+        if code is not None and code != crs[0] and not {code, crs[0]} <= set(GEOGRAPHIC_EPSG):
+            raise InputError("slope", str(p), f"a slope raster in the map's CRS EPSG:{crs[0]} (it is in EPSG:{code}: "
+                             f"reproject it, e.g. gdalwarp -t_srs EPSG:{crs[0]})")
+    return ds[names[0]].squeeze(drop=True), names[0]
+
+
+def geotiff_slope(p: Path, like, space, crs):
+    """A GeoTIFF slope (``maps.geotiff``) as a DataArray on the map's spatial dimension names: in EPSG:4326 or
+    4258 latitude/longitude on a map on latitude/longitude; in a projected CRS, the map's own EPSG code (its x / y
+    in metres, scaled to the map's km where its coordinates are in km). Another CRS is one line saying to
+    reproject it (snowwheel does not reproject)."""
+    import xarray as xr
+
+    from .crs import axis_kind
+    from .geotiff import read_geotiff
+    g = read_geotiff(p)
+    kinds = {axis_kind(d, like[d].attrs): d for d in space}
+    epsg, what = crs if crs is not None else (None, "no grid mapping")
+    target = f"EPSG:{epsg}" if epsg else "the map's CRS"
+    its = f"EPSG:{g.epsg}" if g.epsg else "a user-defined CRS"
+
+    def refuse(why):
+        raise InputError("slope", str(p), f"a GeoTIFF in {target} ({why}: reproject it, e.g. gdalwarp -t_srs "
+                         f"{target if epsg else 'EPSG:NNNN'}; snowwheel does not reproject)")
+    if epsg is None and set(kinds) != {"lat", "lon"}:
+        raise InputError("slope", str(p), f"a map grid with a known CRS to match a GeoTIFF to (the snow grid has "
+                         f"{what}: convert the slope to NetCDF on the grid's coordinates)")
+    if g.geographic:
+        if g.epsg not in GEOGRAPHIC_EPSG or set(kinds) != {"lat", "lon"} or epsg not in (None, *GEOGRAPHIC_EPSG):
+            refuse(f"it is in {its} latitude/longitude")
+        dims, scale = (kinds["lat"], kinds["lon"]), 1.0
+    else:
+        if g.epsg != epsg or set(kinds) != {"x", "y"}:
+            refuse(f"it is in {its}")
+        if g.linear_units not in (None, 9001):
+            raise InputError("slope", str(p), f"a GeoTIFF with coordinates in metres (ProjLinearUnitsGeoKey 9001; "
+                             f"it has {g.linear_units})")
+        dims = (kinds["y"], kinds["x"])
+        scale = _length_scale(like[kinds["x"]].attrs.get("units", "m"), kinds["x"])
+    return xr.DataArray(g.values, dims=dims, coords={dims[0]: g.y * scale, dims[1]: g.x * scale},
+                        attrs={"units": g.units} if g.units else {}, name="slope")
+
+
+def _length_scale(units: str, name: str) -> float:
+    """Metres to the map's coordinate units (m, km; pint)."""
+    import pint
+    try:
+        return float(_registry().Quantity(1.0, "m").to(str(units).strip() or "m").magnitude)
+    except (pint.errors.PintError, ValueError, TypeError):
+        raise InputError(f"{name}.units", units, "a length (the map's projected coordinates)") from None
 
 
 def on_map_grid(da, like, space: list[str], method: str, what: str):
@@ -292,12 +359,18 @@ def on_map_grid(da, like, space: list[str], method: str, what: str):
         a = np.asarray(like[dim].values, dtype=float)
         b = np.asarray(da[dim].values, dtype=float)
         tol = 1e-6 * max(1.0, float(np.abs(a).max()))
-        if a.shape == b.shape and np.allclose(a, b, rtol=0.0, atol=tol):
-            continue
+        if a.shape == b.shape:                   # the map's coordinates, in its order or another
+            order = np.argsort(b, kind="stable")
+            at = np.clip(np.searchsorted(b[order], a), 0, b.size - 1)
+            near = np.where(np.abs(b[order][np.maximum(at - 1, 0)] - a) < np.abs(b[order][at] - a),
+                            np.maximum(at - 1, 0), at)
+            if np.allclose(b[order][near], a, rtol=0.0, atol=tol) and np.unique(near).size == a.size:
+                da = da.isel({dim: order[near]})
+                continue
         lo, hi = float(b.min()), float(b.max())
         if lo > a.min() + tol or hi < a.max() - tol:
-            raise InputError("slope", what, f"a slope raster covering the map's cells (its {dim} {lo:.6g} to "
-                             f"{hi:.6g} does not cover the map's {a.min():.6g} to {a.max():.6g})")
+            raise InputError("slope", what, f"a slope raster covering the map's cells (its {dim} {lo:.7g} to "
+                             f"{hi:.7g} does not cover the map's {a.min():.7g} to {a.max():.7g})")
         da = da.sortby(dim)
         b = np.sort(b)
         i0 = max(0, int(np.searchsorted(b, a.min(), side="right")) - 1)
@@ -309,7 +382,7 @@ def on_map_grid(da, like, space: list[str], method: str, what: str):
         shape = " x ".join(str(da.sizes[d]) for d in space)
         da = da.interp({dim: t for dim, t, *_ in moved}, method=method, assume_sorted=True)
         how = (f"regridded to the map's cells by {SLOPE_REGRID[method]} (xarray interp, SciPy) from its "
-               + ", ".join(f"{dim} {lo:.6g} to {hi:.6g} ({n} values)" for dim, _t, n, lo, hi in moved)
+               + ", ".join(f"{dim} {lo:.7g} to {hi:.7g} ({n} values)" for dim, _t, n, lo, hi in moved)
                + f" ({shape} cells read)")
     else:
         how = "on the map's own grid"
