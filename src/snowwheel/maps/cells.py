@@ -52,15 +52,29 @@ class CellInput:
     """Terrain slope, rise over run."""
     passes: int = 1
     """Machine passes over the same ground, -."""
+    layers: tuple = ()
+    """A layered cell's layers, surface first: (thickness m, density kg/m3, liquid water volume fraction) each;
+    empty for bulk snow (depth, density and liquid water are then the layers' bulk)."""
 
 
-def classify_codes(depth, density, liquid_water, slope=0.0):
+def classify_codes(depth, density, liquid_water, slope=0.0, layers=None):
     """Per element a code: 0 a valid cell, else 1 + the index of its bad-cell or no-snow reason in the texts
-    returned with it (numpy arrays of equal shape; slope rise over run, broadcast)."""
+    returned with it (numpy arrays of equal shape; slope rise over run, broadcast; ``layers`` of a layered grid:
+    shape + (layers, 3), thickness, density and liquid water, each layer of snow checked as a bulk cell is). Less
+    than MIN_DEPTH of snow is no-snow whatever the rest (there is no snow to have a density)."""
     depth, density, liquid_water = (np.asarray(a, dtype=float) for a in (depth, density, liquid_water))
     slope = np.broadcast_to(np.asarray(slope, dtype=float), depth.shape)
     with np.errstate(invalid="ignore"):
-        checks = [(~np.isfinite(depth), "bad: snow depth (or water equivalent) missing"),
+        thin, bad_lr, bad_lw = (np.zeros(depth.shape, dtype=bool) for _ in range(3))
+        if layers is not None:
+            lay = np.asarray(layers, dtype=float).reshape(depth.shape + np.shape(layers)[-2:])
+            dz, lr, lw = lay[..., 0], lay[..., 1], lay[..., 2]
+            used = dz > 0
+            thin = (dz < 0).any(axis=-1)
+            bad_lr = (used & ~((lr >= DENSITY_VALID[0]) & (lr <= DENSITY_VALID[1]))).any(axis=-1)
+            bad_lw = (used & ~((lw >= LIQUID_WATER_VALID[0]) & (lw <= LIQUID_WATER_VALID[1]))).any(axis=-1)
+        checks = [((depth >= 0.0) & (depth < MIN_DEPTH), f"no-snow: less than {MIN_DEPTH * 100:g} cm of snow"),
+                  (~np.isfinite(depth), "bad: snow depth (or water equivalent) missing"),
                   (~np.isfinite(density), "bad: snow density missing"),
                   (~np.isfinite(liquid_water), "bad: liquid water (or temperature) missing"),
                   ((density < DENSITY_VALID[0]) | (density > DENSITY_VALID[1]),
@@ -71,17 +85,20 @@ def classify_codes(depth, density, liquid_water, slope=0.0):
                   (~np.isfinite(slope), "bad: terrain slope missing"),
                   ((slope < SLOPE_VALID[0]) | (slope > SLOPE_VALID[1]),
                    "bad: terrain slope outside -100 to 100 % (45 degrees)"),
-                  (depth < MIN_DEPTH, f"no-snow: less than {MIN_DEPTH * 100:g} cm of snow")]
+                  (thin, "bad: a snow layer of negative thickness"),
+                  (bad_lr, f"bad: a snow layer's density missing or outside {DENSITY_VALID[0]:g}-"
+                           f"{DENSITY_VALID[1]:g} kg/m3"),
+                  (bad_lw, "bad: a snow layer's liquid water missing or outside 0-25 % by volume")]
         code = np.zeros(depth.shape, dtype=np.int8)
         for j, (mask, _text) in enumerate(checks):
             code[(code == 0) & mask] = j + 1
     return code, [t for _, t in checks]
 
 
-def classify_input(depth, density, liquid_water, slope=0.0):
+def classify_input(depth, density, liquid_water, slope=0.0, layers=None):
     """Per element: '' for a valid cell, else the bad-cell or no-snow reason (numpy arrays of equal shape; slope
-    rise over run, broadcast)."""
-    code, texts = classify_codes(depth, density, liquid_water, slope)
+    rise over run, broadcast; ``layers`` as classify_codes)."""
+    code, texts = classify_codes(depth, density, liquid_water, slope, layers)
     return np.array([""] + texts, dtype=object)[code]
 
 
@@ -95,13 +112,33 @@ def cell_snow(density: float, liquid_water: float):
                              warn=False, name=f"map cell {density:.0f} kg/m3, {liquid_water:.1%} water")
 
 
+def cell_layers(layers) -> tuple:
+    """A cell's layers as CellInput takes them: the rows (thickness, density, liquid water) of ``layers`` (an
+    array of layers x 3, surface first, or None) whose thickness is above 0."""
+    if layers is None:
+        return ()
+    return tuple((float(t), float(r), float(w)) for t, r, w in np.asarray(layers, dtype=float) if t > 0)
+
+
+def cell_snowpack(layers):
+    """The Snowpack of a layered cell: each layer (thickness, density, liquid water) its thickness of
+    ``cell_snow`` at its density and liquid water, surface first."""
+    from ..snowpack import SnowLayer, Snowpack
+    return Snowpack(layers=tuple(SnowLayer(thickness=float(t), snow=cell_snow(r, w)) for t, r, w in layers),
+                    name="map cell")
+
+
 def machine_cell(machine, c: CellInput) -> dict:
-    """The full model in one valid cell: ``snowwheel.machines.drive`` of the machine in the cell's estimated snow;
-    {verdict, reason, and NUMBERS} (NaN where the model gives no number, e.g. an immobilized machine)."""
+    """The full model in one valid cell: ``snowwheel.machines.drive`` of the machine in the cell's estimated snow
+    (a layered cell: on its ``cell_snowpack``); {verdict, reason, and NUMBERS} (NaN where the model gives no
+    number, e.g. an immobilized machine)."""
     from ..machines import drive
     try:
-        r = drive(machine, snow=cell_snow(c.density, c.liquid_water), depth=c.depth, slope=c.slope,
-                  passes=c.passes)
+        if c.layers:
+            r = drive(machine, snowpack=cell_snowpack(c.layers), slope=c.slope, passes=c.passes)
+        else:
+            r = drive(machine, snow=cell_snow(c.density, c.liquid_water), depth=c.depth, slope=c.slope,
+                      passes=c.passes)
     except EquilibriumError as exc:
         return {"verdict": "failed", "reason": f"failed: {exc}", **{k: math.nan for k in NUMBERS}}
     ruts = [a.rut_depth for a in r.axles if math.isfinite(a.rut_depth)]

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cells import DEPTH_MAX, MIN_DEPTH, NUMBERS, CellInput
+from .cells import DEPTH_MAX, MIN_DEPTH, NUMBERS, CellInput, cell_layers
 
 BOUNDARY_TOL = 0.001
 """A segment end (the go / no-go limit depth among them) is bisected to this, m."""
@@ -560,16 +560,18 @@ def upper_95(k: int, n: int) -> float:
 
 
 def check_error(table: Table, model, weight: float, depth, density, liquid_water, slope=None, *, sample: int,
-                seed: int = 0, mapper=map, passes: int = 1) -> ErrorCheck:
+                seed: int = 0, mapper=map, passes: int = 1, layers=None) -> ErrorCheck:
     """Emulated against ``model`` on ``sample`` cells drawn at random (``seed``) from the valid cells given (1-D);
-    ``weight`` the machine's weight, N."""
+    ``weight`` the machine's weight, N; ``layers`` (cells x layers x 3, thickness, density, liquid water, surface
+    first) of a layered grid go to the model, the emulator reads the bulk."""
     d, r, w = (np.asarray(a, dtype=float).ravel() for a in (depth, density, liquid_water))
     s = np.zeros_like(d) if slope is None else np.broadcast_to(np.asarray(slope, float).ravel(), d.shape)
     rng = np.random.default_rng(seed)
     idx = np.sort(rng.choice(d.size, size=min(sample, d.size), replace=False)) if d.size else np.array([], int)
     em = emulate(table, d[idx], r[idx], w[idx], s[idx])
     full = list(mapper(model, [CellInput(depth=float(d[i]), density=float(r[i]), liquid_water=float(w[i]),
-                                         slope=float(s[i]), passes=passes) for i in idx]))
+                                         slope=float(s[i]), passes=passes,
+                                         layers=cell_layers(None if layers is None else layers[i])) for i in idx]))
     same = np.array([f["verdict"] == e for f, e in zip(full, em["verdict"])], dtype=bool)
     fs = np.array([f["spare_drawbar_pull_N"] for f in full], dtype=float)
     es = em["spare_drawbar_pull_N"]

@@ -26,12 +26,12 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
-from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, check_passes, classify_codes, classify_input, \
-    machine_cell
+from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, cell_layers, check_passes, classify_codes, \
+    classify_input, machine_cell
 from .emulator import MAX_SOLVES, Table, build_table, check_error, emulate, table_axes
 from ..sweeps.store import to_netcdf, work_path
 from .crs import cf_coordinates, grid_epsg, output_grid_mapping
-from .variables import open_grid, read_slope, snow_inputs
+from .variables import LAYER, open_grid, read_slope, snow_inputs, snow_layers
 
 META = "_snowwheel"
 KIND = "snowwheel-map"
@@ -110,12 +110,14 @@ def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, m
 
 
 def compute_block(depth, density, water, slope=None, *, machine, model, table_json: str | None,
-                  passes: int = 1) -> dict[str, np.ndarray]:
-    """One chunk's arrays (any shape) from its SI inputs (slope rise over run, None: level): the bad and no-snow
-    cells classified, the valid ones by the emulator (``table_json``) or by the full ``model``."""
+                  passes: int = 1, layers=None) -> dict[str, np.ndarray]:
+    """One chunk's arrays (any shape) from its SI inputs (slope rise over run, None: level; ``layers`` of a layered
+    grid: shape + (layers, 3), thickness, density, liquid water, surface first, with depth, density and water
+    their bulk): the bad and no-snow cells classified, the valid ones by the emulator (``table_json``, on the
+    bulk) or by the full ``model`` (on the layers)."""
     shape = np.shape(depth)
     slope = np.zeros(shape) if slope is None else np.broadcast_to(np.asarray(slope, dtype=float), shape)
-    code, texts = classify_codes(depth, density, water, slope)
+    code, texts = classify_codes(depth, density, water, slope, layers)
     code = code.ravel()
     klass = np.array(["", *("bad" if t.startswith("bad") else "no-snow" for t in texts)], dtype="<U7")
     out = {"verdict": klass[code], "reason": np.array(["", *texts], dtype=f"<U{REASON_WIDTH}")[code]}
@@ -132,8 +134,11 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
                 else:
                     out[k][ok] = res[k]
         else:
+            lay = None if layers is None else np.asarray(layers, dtype=float).reshape(code.size, -1, 3)[ok]
             rows = [model(machine, CellInput(depth=float(d[n]), density=float(r[n]), liquid_water=float(w[n]),
-                                             slope=float(s[n]), passes=passes)) for n in range(ok.size)]
+                                             slope=float(s[n]), passes=passes,
+                                             layers=cell_layers(None if lay is None else lay[n])))
+                    for n in range(ok.size)]
             out["verdict"][ok] = [x["verdict"] for x in rows]
             out["reason"][ok] = [x["reason"][:REASON_WIDTH] for x in rows]
             for k in NUMBERS:
@@ -151,9 +156,9 @@ def _table(table_json: str) -> Table:
 
 def _task(args):
     """A chunk's computation on a worker (picklable: the arguments only)."""
-    depth, density, water, slope, machine, model, table_json, passes = args
+    depth, density, water, slope, machine, model, table_json, passes, *layers = args
     return compute_block(depth, density, water, slope, machine=machine, model=model, table_json=table_json,
-                         passes=passes)
+                         passes=passes, layers=layers[0] if layers else None)
 
 
 def _cell_call(model, machine, c):
@@ -197,6 +202,9 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     depth, rho, lw = (a.transpose(*dims) for a in xr.broadcast(depth, rho, lw))
     grade, desc["slope"] = read_slope(slope, depth, space, regrid=slope_regrid, units=slope_units,
                                       crs=grid_epsg(ds, space))
+    lay = _layers(ds, mapping_table, depth, dims)     # a layered grid's layers, None for bulk snow
+    if lay is not None:
+        desc["layers_method"] = LAYERS_METHOD[bool(exact)]
     if grade is None:
         sl = None
     elif isinstance(grade, float):
@@ -258,7 +266,7 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             part = sel(starts[k])
             return k, ex.submit(_task, (depth.isel(part).values, rho.isel(part).values, lw.isel(part).values,
                                         None if sl is None else sl.isel(part).values, m, model_fn, table_json,
-                                        passes))
+                                        passes, None if lay is None else lay.isel(part).values))
         queue = iter(todo)
         pending = collections.deque(submit(k) for k in itertools.islice(queue, 2 * n_workers + 1))
         while pending:   # at most 2 x workers + 1 chunks in flight, written in order
@@ -274,7 +282,7 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
         check = None
         if not exact and check_sample:
             check = _error_check(_table(table_json), cell_fn, m.weight, depth, rho, lw, sl, check_sample, seed,
-                                 ex.map, passes).to_dict()
+                                 ex.map, passes, lay).to_dict()
         secs["check"] = _time.perf_counter() - t2
         counts = _finish(out, dims, check, table_notes)
         if final != out:
@@ -283,6 +291,25 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     return MapSummary(output=str(final), cells=int(depth.size), counts=counts, chunks=len(starts),
                       computed_chunks=len(todo), exact=exact, table_solves=solves, error_check=check, seconds=secs,
                       table_notes=tuple(table_notes))
+
+
+LAYERS_METHOD = {True: "--exact: the full model on each cell's layered snowpack (each layer's snow from "
+                        "estimate_snow at its density and liquid water)",
+                 False: "emulator: its table is of bulk snow, read at each cell's bulk depth and depth-weighted "
+                        "density and liquid water; its error check measures it against the full model on the "
+                        "cells' layered snowpacks"}
+
+
+def _layers(ds, mapping, depth, dims):
+    """The layers of a layered grid as one lazy array over ``dims`` + (layer, 3): thickness, density, liquid
+    water, surface first (variables.snow_layers); None for a grid of bulk snow."""
+    import xarray as xr
+    lay = snow_layers(ds, mapping)
+    if lay is None:
+        return None
+    parts = [xr.broadcast(a, depth)[0].transpose(*dims, LAYER) for a in (lay.thickness, lay.density,
+                                                                         lay.liquid_water)]
+    return xr.concat(parts, dim="field", coords="minimal", compat="override").transpose(*dims, LAYER, "field")
 
 
 def _given_table(table, m, passes) -> Table:
@@ -343,9 +370,9 @@ def _streamed_axes(depth, rho, lw, sl, row_dim, starts, rows, ranges=False):
                       slopes, depth_min=min(x[3] for x in lo_hi))
 
 
-def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mapper, passes):
+def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mapper, passes, lay=None):
     """The emulator's error on ``sample`` valid cell-days drawn at random (``seed``) from the whole map (only the
-    drawn cells are read)."""
+    drawn cells are read); on a layered grid (``lay``) the emulator reads the bulk and the model the layers."""
     import xarray as xr
     rng = np.random.default_rng(seed + 1)
     n = depth.size
@@ -354,9 +381,10 @@ def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mappe
     pick = {dim: xr.DataArray(i, dims="sample") for dim, i in zip(depth.dims, idx)}
     d, r, w = (a.isel(pick).values for a in (depth, rho, lw))
     s = np.zeros_like(d) if sl is None else sl.isel(pick).values
-    ok = classify_input(d, r, w, s) == ""
+    layers = None if lay is None else lay.isel(pick).values
+    ok = classify_input(d, r, w, s, layers) == ""
     return check_error(table, cell_fn, weight, d[ok], r[ok], w[ok], s[ok], sample=sample, seed=seed, mapper=mapper,
-                       passes=passes)
+                       passes=passes, layers=None if layers is None else layers[ok])
 
 
 def _manifest(out: Path) -> dict | None:

@@ -28,7 +28,16 @@ ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...], str]] = {
     "temperature": (("temperature_in_surface_snow", "surface_snow_temperature"), ("tsn",), "K"),
     "liquid_water": (("liquid_water_content_of_surface_snow",), (), "kg/m^2"),
 }
-MAPPING_KEYS = tuple(ROLES)
+# layered snow (per-layer variables on a layer dimension, as snow models write them): role -> (CF standard names,
+# Crocus names, SI unit)
+LAYER_ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...], str]] = {
+    "layer_thickness": ((), ("SNOWDZ",), "m"),
+    "layer_density": ((), ("SNOWRHO",), "kg/m^3"),
+    "layer_temperature": ((), ("SNOWTEMP",), "K"),
+    "layer_liquid_water": ((), ("SNOWLIQ",), "kg/m^2"),
+}
+MAPPING_KEYS = tuple(ROLES) + tuple(LAYER_ROLES)
+LAYER_ORDERS = ("top-down", "bottom-up")
 # units strings in ERA5-Land files that pint does not read as they stand
 _UNIT_ALIASES = {"m of water equivalent": "m", "m of water equivalent ": "m", "kg m**-3": "kg/m^3",
                  "kg m-3": "kg/m^3", "kg m**-2": "kg/m^2", "kg m-2": "kg/m^2", "degC": "degC", "1": "dimensionless"}
@@ -52,7 +61,9 @@ class FoundVariable:
 
 def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     """A mapping file: a TOML table ``[variables]`` of role = variable name (roles: depth, swe, swe_mass, density,
-    temperature, liquid_water)."""
+    temperature, liquid_water, and for layered snow layer_thickness, layer_density, layer_temperature,
+    layer_liquid_water), and for layered snow an optional table ``[layers]`` with ``order`` ('top-down' or
+    'bottom-up') and ``dim`` (the layer dimension), returned as the keys layer_order and layer_dim."""
     try:
         with open(path, "rb") as fh:
             d = tomllib.load(fh)
@@ -61,14 +72,25 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     except tomllib.TOMLDecodeError as exc:
         raise InputError("mapping", str(path), f"a TOML file ({exc})") from None
     table = d.get("variables")
-    if not isinstance(table, dict) or set(d) - {"variables"}:
-        raise InputError("mapping", str(path), "a TOML file with one table [variables] of role = variable name")
+    layers = d.get("layers", {})
+    if not isinstance(table, dict) or not isinstance(layers, dict) or set(d) - {"variables", "layers"}:
+        raise InputError("mapping", str(path), "a TOML file with a table [variables] of role = variable name (and "
+                         "for layered snow a table [layers])")
     for k, v in table.items():
-        if k not in ROLES:
-            raise InputError(f"mapping.variables.{k}", v, f"one of the roles {', '.join(ROLES)}", str(path))
+        if k not in MAPPING_KEYS:
+            raise InputError(f"mapping.variables.{k}", v, f"one of the roles {', '.join(MAPPING_KEYS)}", str(path))
         if not isinstance(v, str):
             raise InputError(f"mapping.variables.{k}", v, "the name of a variable in the grid", str(path))
-    return dict(table)
+    out = dict(table)
+    for k, v in layers.items():
+        if k == "order" and v in LAYER_ORDERS:
+            out["layer_order"] = v
+        elif k == "dim" and isinstance(v, str):
+            out["layer_dim"] = v
+        else:
+            raise InputError(f"mapping.layers.{k}", v, "order = 'top-down' or 'bottom-up', dim = the layer "
+                             "dimension's name", str(path))
+    return out
 
 
 def _by_standard_name(ds, names: tuple[str, ...]) -> tuple[str | None, str]:
@@ -92,7 +114,7 @@ def _to_si(da, role: str, name: str):
     import pint
     ureg = _registry()
     units = str(da.attrs.get("units", "")).strip()
-    si = ROLES[role][2]
+    si = {**ROLES, **LAYER_ROLES}[role][2]
     if not units:
         raise InputError(f"{name}.units", "", f"a units attribute convertible to {si} (variable {name!r}, {role})")
     try:
@@ -124,12 +146,15 @@ def _registry():
     return _UREG
 
 
-def find_variables(ds, mapping: dict[str, str] | None = None) -> dict[str, FoundVariable]:
-    """The snow variables of ``ds`` by role, in SI; a role the grid lacks is absent. A mapped name that is not in
-    the grid, a variable of the wrong units, two variables with one standard name: one InputError line."""
+def find_variables(ds, mapping: dict[str, str] | None = None, roles=None) -> dict[str, FoundVariable]:
+    """The snow variables of ``ds`` by role (``roles``: ROLES, or LAYER_ROLES), in SI; a role the grid lacks is
+    absent. A mapped name that is not in the grid, a variable of the wrong units, two variables with one standard
+    name: one InputError line."""
     mapping = mapping or {}
+    roles = ROLES if roles is None else roles
+    label = "Crocus name" if roles is LAYER_ROLES else "ERA5-Land name"
     out: dict[str, FoundVariable] = {}
-    for role, (std, era5, _si) in ROLES.items():
+    for role, (std, era5, _si) in roles.items():
         if role in mapping:
             name, how = mapping[role], "mapping file"
             if name not in ds.data_vars:
@@ -139,7 +164,7 @@ def find_variables(ds, mapping: dict[str, str] | None = None) -> dict[str, Found
             name, how = _by_standard_name(ds, std)
             if name is None:
                 name = next((n for n in era5 if n in ds.data_vars), None)
-                how = "ERA5-Land name"
+                how = label
         if name is None:
             continue
         da = ds[name]
@@ -158,7 +183,11 @@ def snow_inputs(ds, mapping: dict[str, str] | None = None):
     """(depth m, density kg/m3, liquid water volume fraction, description) as DataArrays of the grid, from
     whatever the grid gives (docs/maps.md, "Input"): the depth itself or the water equivalent with the density;
     the liquid water from a liquid-water variable or, failing one, from the snow temperature
-    (``wetness_from_temperature``). What is missing is named in one line."""
+    (``wetness_from_temperature``); a layered grid (``snow_layers``) gives its bulk snow: the depth the layers'
+    sum, the density and the liquid water depth-weighted. What is missing is named in one line."""
+    lay = snow_layers(ds, mapping)
+    if lay is not None:
+        return bulk_of_layers(lay)
     v = find_variables(ds, mapping)
     desc = {r: f"{f.name} ({f.how}, {f.units or 'no units'})" for r, f in v.items()}
     if "density" not in v:
@@ -191,6 +220,100 @@ def snow_inputs(ds, mapping: dict[str, str] | None = None):
         wrule = "no temperature or liquid water in the grid: taken dry (0)"
     desc["depth_rule"] = rule
     desc["wetness_rule"] = wrule
+    return depth, rho, lw, desc
+
+
+LAYER = "layer"
+"""The layer dimension of ``snow_layers``'s arrays (last, top down)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Layers:
+    """A layered snow grid's layers in SI, each on the grid's dimensions and LAYER (last, surface first)."""
+
+    thickness: object
+    """Layer thickness, m (0 or NaN: no layer)."""
+    density: object
+    """Layer density, kg/m3."""
+    liquid_water: object
+    """Layer liquid water, volume fraction."""
+    desc: dict
+    """Which variable was found how, the order and the rules (the store's input_variables)."""
+
+
+def snow_layers(ds, mapping: dict[str, str] | None = None) -> Layers | None:
+    """The layers of a layered snow grid (per-layer thickness and density on a layer dimension, as SNOWPACK or
+    Crocus write them; docs/maps.md, "Input"), or None where the grid has no layer thickness variable. The layer
+    dimension is the one whose name holds 'layer', or the mapping file's [layers] dim; the order is the mapping
+    file's [layers] order, or top-down for Crocus's names (layer 1 at the surface); liquid water per layer from a
+    layer liquid-water variable (kg/m2 / (1000 kg/m3 x thickness)), else from the layer temperature, else dry.
+    What is missing or ambiguous is one line."""
+    mapping = mapping or {}
+    v = find_variables(ds, mapping, LAYER_ROLES)
+    if "layer_thickness" not in v:
+        if v:
+            raise InputError("layer_thickness", None, f"a layer thickness variable beside {', '.join(v)} (Crocus "
+                             "'SNOWDZ', or 'layer_thickness = NAME' in a mapping file)")
+        return None
+    if "layer_density" not in v:
+        raise InputError("layer_density", None, "a layer density variable beside the layer thickness (Crocus "
+                         "'SNOWRHO', or 'layer_density = NAME' in a mapping file)")
+    dz = v["layer_thickness"].data
+    dim = mapping.get("layer_dim") or next((d for d in dz.dims if "layer" in str(d).lower()), None)
+    if dim is None or dim not in dz.dims:
+        raise InputError("layer_dim", dim, f"the layer dimension of {v['layer_thickness'].name} (one of "
+                         f"{', '.join(map(str, dz.dims))}: [layers] dim = NAME in a mapping file)")
+    order = mapping.get("layer_order")
+    if order is None:
+        if v["layer_thickness"].how != "Crocus name":
+            raise InputError("layer_order", None, "top-down or bottom-up: [layers] order in a mapping file (the "
+                             "grid does not say which layer is at the surface)")
+        order = "top-down"
+        order_rule = "top-down (Crocus numbers its layers from the surface)"
+    else:
+        order_rule = f"{order} (mapping file)"
+    for role, f in v.items():
+        if dim not in f.data.dims:
+            raise InputError(f"{f.name}.dims", str(f.data.dims), f"the layer dimension {dim!r} ({role})")
+
+    def top_down(a):
+        a = a.rename({dim: LAYER})
+        a = a.transpose(*[d for d in a.dims if d != LAYER], LAYER)
+        return a if order == "top-down" else a.isel({LAYER: slice(None, None, -1)})
+    thick, rho = top_down(dz), top_down(v["layer_density"].data)
+    if "layer_liquid_water" in v:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lw = top_down(v["layer_liquid_water"].data) / (RHO_WATER * thick)
+        wrule = "per layer: liquid water (kg/m2) / (1000 kg/m3 x layer thickness)"
+    elif "layer_temperature" in v:
+        lw = wetness_from_temperature(top_down(v["layer_temperature"].data))
+        wrule = (f"per layer from its temperature: below {MELT_K - WET_BAND_K:.2f} K dry (0), else moist "
+                 f"({MOIST_LIQUID_WATER:.1%} by volume) (Fierz et al. 2009, liquid water content classes)")
+    else:
+        lw = rho * 0.0
+        wrule = "no layer temperature or liquid water in the grid: taken dry (0)"
+    desc = {r: f"{f.name} ({f.how}, {f.units or 'no units'})" for r, f in v.items()}
+    desc.update({"layers": f"{thick.sizes[LAYER]} layers on dimension {dim!r}, {order_rule}; empty where the "
+                 "thickness is 0 or missing", "wetness_rule": wrule})
+    return Layers(thickness=thick, density=rho, liquid_water=lw, desc=desc)
+
+
+def bulk_of_layers(lay: Layers):
+    """(depth, density, liquid water, description) of the bulk snow of ``lay``: the depth the sum of the layers'
+    thickness (missing where every layer is), the density the depth-weighted mean (the mass per area over the
+    depth: missing where a layer of snow has none), the liquid water the depth-weighted mean (the water's volume
+    over the snow's)."""
+    thick = lay.thickness
+    snow = thick > 0
+    dz = thick.where(snow, 0.0)
+    depth = dz.sum(LAYER).where(thick.notnull().any(LAYER))
+    some = depth.where(depth > 0)
+    rho = (dz * lay.density.where(snow, 0.0)).sum(LAYER, skipna=False) / some
+    lw = (dz * lay.liquid_water.where(snow, 0.0)).sum(LAYER, skipna=False) / some
+    desc = dict(lay.desc)
+    desc["depth_rule"] = "bulk of the layers: depth = sum of the layer thicknesses"
+    desc["density_rule"] = "bulk of the layers: depth-weighted mean density (mass per area / depth)"
+    desc["wetness_rule"] += "; bulk: depth-weighted mean"
     return depth, rho, lw, desc
 
 

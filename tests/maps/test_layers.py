@@ -1,0 +1,133 @@
+"""Layered snow grids: per-layer thickness and density read into per-cell snowpacks, the bulk for the emulator
+(docs/maps.md, "Input", "Rules")."""
+import json
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from snowwheel.errors import InputError
+from snowwheel.maps import run_map, snow_inputs
+from snowwheel.maps.cells import CellInput, classify_input, machine_cell
+from snowwheel.maps.synthetic import WEIGHT, cell as synthetic_cell
+from snowwheel.maps.variables import read_mapping, snow_layers
+
+DZ = np.array([0.05, 0.10, 0.15, np.nan])            # top down; the fourth layer empty
+RHO = np.array([150.0, 250.0, 350.0, np.nan])
+TSN = np.array([265.0, 270.0, 273.15, np.nan])        # the bottom layer at the melting point: moist
+
+
+def crocus_grid(path, bottom_up=False, names=("SNOWDZ", "SNOWRHO", "SNOWTEMP")):
+    """2 days x 4 layers x 3 x 2 cells of Crocus-like layers (top down, or bottom up): the layers above in every
+    cell, thickness scaled by 0.8 to 1.3 across the cells, density +20 kg/m3 on day 2; cell (0, 1) without
+    snow (every thickness 0), cell (1, 0) missing (NaN), cell (2, 1) with a 30 kg/m3 top layer (bad)."""
+    scale = np.array([[0.8, 0.9], [1.0, 1.1], [1.2, 1.3]])
+    dz = DZ[None, :, None, None] * scale[None, None] * np.ones((2, 1, 1, 1))
+    rho = RHO[None, :, None, None] + np.array([0.0, 20.0])[:, None, None, None] + np.zeros((1, 1, 3, 2))
+    tsn = TSN[None, :, None, None] + np.zeros((2, 1, 3, 2))
+    dz[:, :3, 0, 1] = 0.0
+    dz[:, :, 1, 0] = np.nan
+    rho[:, 0, 2, 1] = 30.0
+    if bottom_up:
+        dz, rho, tsn = (a[:, ::-1] for a in (dz, rho, tsn))
+    dims = ("time", "snow_layer", "y", "x")
+    ds = xr.Dataset({names[0]: (dims, dz, {"units": "m"}), names[1]: (dims, rho, {"units": "kg m-3"}),
+                     names[2]: (dims, tsn, {"units": "K"})},
+                    coords={"time": np.array(["2024-01-01", "2024-01-02"], dtype="datetime64[ns]"),
+                            "y": [0.0, 1000.0, 2000.0], "x": [0.0, 1000.0]})
+    ds.to_netcdf(path)
+    return path
+
+
+def test_the_bulk_of_the_layers(tmp_path):
+    """Cell (0, 0), day 1: thicknesses 0.04, 0.08, 0.12 m: depth 0.24 m; density (0.04 x 150 + 0.08 x 250 + 0.12 x
+    350) / 0.24 = 283.33 kg/m3; liquid water 0.12 x 1.5 % / 0.24 = 0.75 % (only the bottom layer is at 0 C)."""
+    ds = xr.open_dataset(crocus_grid(tmp_path / "c.nc"))
+    depth, rho, lw, desc = snow_inputs(ds)
+    assert float(depth[0, 0, 0]) == pytest.approx(0.24, rel=1e-12)
+    assert float(rho[0, 0, 0]) == pytest.approx((0.04 * 150 + 0.08 * 250 + 0.12 * 350) / 0.24, rel=1e-12)
+    assert float(lw[0, 0, 0]) == pytest.approx(0.0075, rel=1e-12)
+    assert float(rho[1, 0, 0]) == pytest.approx(283.333333333 + 20.0, rel=1e-9)
+    assert float(depth[0, 0, 1]) == 0.0 and np.isnan(float(depth[0, 1, 0]))
+    assert desc["layer_thickness"] == "SNOWDZ (Crocus name, m)"
+    assert desc["layers"].startswith("4 layers on dimension 'snow_layer', top-down (Crocus")
+    assert desc["density_rule"].startswith("bulk of the layers: depth-weighted")
+    lay = snow_layers(ds)
+    assert lay.thickness.dims == ("time", "y", "x", "layer")
+    classes = classify_input(depth.values, rho.values, lw.values, 0.0,
+                             np.stack([lay.thickness.values, lay.density.values, lay.liquid_water.values], -1))
+    assert classes[0, 0, 1].startswith("no-snow") and classes[0, 1, 0] == "bad: snow depth (or water equivalent) " \
+        "missing" and classes[0, 2, 1] == "bad: a snow layer's density missing or outside 50-700 kg/m3"
+    assert (classes[:, 0, 0] == "").all() and (classes == "").sum() == 2 * 3
+
+
+def test_another_order_and_names_from_a_mapping_file(tmp_path):
+    """Bottom-up layers named dz / rho / ts: the mapping file's [layers] order puts them top down (the same
+    layers and bulk as the Crocus grid); without an order, or with a layer variable but no thickness, one line."""
+    top = snow_layers(xr.open_dataset(crocus_grid(tmp_path / "c.nc")))
+    ds = xr.open_dataset(crocus_grid(tmp_path / "b.nc", bottom_up=True, names=("dz", "rho", "ts")))
+    m = tmp_path / "m.toml"
+    m.write_text('[variables]\nlayer_thickness = "dz"\nlayer_density = "rho"\nlayer_temperature = "ts"\n'
+                 '[layers]\norder = "bottom-up"\n', encoding="utf-8")
+    lay = snow_layers(ds, read_mapping(m))
+    np.testing.assert_array_equal(lay.thickness.values, top.thickness.values)
+    np.testing.assert_array_equal(lay.liquid_water.values, top.liquid_water.values)
+    assert "bottom-up (mapping file)" in lay.desc["layers"]
+    m.write_text('[variables]\nlayer_thickness = "dz"\nlayer_density = "rho"\n', encoding="utf-8")
+    with pytest.raises(InputError) as e:
+        snow_layers(ds, read_mapping(m))
+    assert str(e.value).startswith("layer_order = None is invalid; allowed: top-down or bottom-up")
+    m.write_text('[variables]\nlayer_density = "rho"\n', encoding="utf-8")
+    with pytest.raises(InputError, match="layer_thickness = None is invalid"):
+        snow_layers(ds, read_mapping(m))
+    m.write_text('[variables]\nlayer_thickness = "dz"\n[layers]\norder = "sideways"\n', encoding="utf-8")
+    with pytest.raises(InputError, match="mapping.layers.order = 'sideways' is invalid"):
+        read_mapping(m)
+
+
+def top_layer_cell(machine, c: CellInput) -> dict:
+    """A stand-in for a layered model: maps.synthetic.cell at the cell's depth and bulk liquid water and its top
+    layer's density (the bulk density where the cell has no layers)."""
+    return synthetic_cell(machine, replace(c, density=c.layers[0][1]) if c.layers else c)
+
+
+def test_exact_runs_the_layers_and_the_check_measures_the_emulator_against_them(tmp_path):
+    """--exact hands each cell its layers (the stand-in answers at the top layer's density, 150 or 170 kg/m3); the
+    emulator reads the bulk (283.3 or 303.3 kg/m3), and its error check compares it with the layered model: the
+    synthetic spare pull changes by 2e5 x 0.0005 + 10 = 110 N per kg/m3, so every compared cell is off by
+    110 x 133.3 N = 14,667 N, 6.23 % of the weight."""
+    grid = crocus_grid(tmp_path / "c.nc")
+    ex = xr.open_zarr(run_map(grid, tmp_path / "ex.zarr", machine="forwarder-8w", model=top_layer_cell,
+                              exact=True, workers=0).output)
+    depth, rho, lw, _ = snow_inputs(xr.open_dataset(grid))
+    for t, y, x in ((0, 0, 0), (1, 2, 0), (0, 1, 1)):
+        c = CellInput(depth=float(depth[t, y, x]), density=float(RHO[0] + 20 * t), liquid_water=float(lw[t, y, x]))
+        assert float(ex.spare_drawbar_pull_N[t, y, x]) == pytest.approx(synthetic_cell(None, c)
+                                                                        ["spare_drawbar_pull_N"], rel=1e-12)
+    assert list(ex.verdict.values[0, :, 1]) == ["no-snow", "go", "bad"]
+    assert json.loads(ex.attrs["input_variables"])["layers_method"].startswith("--exact: the full model on each")
+    em = run_map(grid, tmp_path / "em.zarr", machine="forwarder-8w", model=top_layer_cell, check_sample=100)
+    chk = em.error_check
+    # the check draws its cells with replacement from the 12 cell-days: some of the 6 valid ones, each once
+    assert 3 <= chk["sampled"] <= 6 and chk["spare_compared"] == chk["sampled"] and chk["verdict_agreement"] == 1.0
+    assert chk["median_spare_error_of_load"] == pytest.approx(110.0 * (283.3333333 - 150.0) / WEIGHT, rel=1e-6)
+    store = xr.open_zarr(tmp_path / "em.zarr")
+    assert "error check measures it against the full model on the cells' layered snowpacks" in \
+        json.loads(store.attrs["input_variables"])["layers_method"]
+
+
+def test_the_full_model_on_a_layered_cell():
+    """A one-layer cell is the bulk cell exactly (docs/machines.md: a snowpack of one layer gives the one-snow
+    answer); a cell of two layers, soft over dense, reaches drive as a snowpack and answers otherwise than its
+    bulk."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        bulk = machine_cell("forwarder-8w", CellInput(depth=0.4, density=250.0, liquid_water=0.0))
+        one = machine_cell("forwarder-8w", CellInput(depth=0.4, density=250.0, liquid_water=0.0,
+                                                     layers=((0.4, 250.0, 0.0),)))
+        two = machine_cell("forwarder-8w", CellInput(depth=0.4, density=250.0, liquid_water=0.0,
+                                                     layers=((0.2, 150.0, 0.0), (0.2, 350.0, 0.0))))
+    assert one == bulk
+    assert (two["verdict"], two["spare_drawbar_pull_N"]) != (bulk["verdict"], bulk["spare_drawbar_pull_N"])
