@@ -144,6 +144,12 @@ def test_pixel_is_point_nodata_units_and_a_projected_crs(tmp_path):
     np.testing.assert_array_equal(g.y, [7004000.0, 7003000.0, 7002000.0])
     assert (g.epsg, g.geographic, g.units, g.nodata, g.linear_units) == (3067, False, "percent", -9999.0, 9001)
     assert np.isnan(g.values[1, 2]) and np.isfinite(g.values).sum() == 11 and g.values[2, 3] == 11.0
+    packed = np.array([[0, 100], [-32768, 2000]], dtype="int16")        # GDAL's scale and offset: 1 + 0.01 x
+    meta = ('<GDALMetadata><Item name="SCALE" sample="0" role="scale">0.01</Item><Item name="OFFSET" sample="0" '
+            'role="offset">1</Item><Item name="UNITTYPE" sample="0" role="unittype">percent</Item></GDALMetadata>')
+    g = read_geotiff(write_tiff(tmp_path / "i.tif", packed, nodata="-32768", tags={42112: (2, meta)}))
+    np.testing.assert_allclose(g.values, [[1.0, 2.0], [np.nan, 21.0]], rtol=1e-15)
+    assert g.units == "percent"
 
 
 def test_libtiff_lzw_deflate_packbits_and_the_predictors(tmp_path):

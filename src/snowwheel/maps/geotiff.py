@@ -6,7 +6,7 @@ tiles; uncompressed, Deflate (zlib), LZW or PackBits; predictor 1 (none), 2 (hor
 or 3 (floating point); unsigned and signed integers of 8-64 bits and float32/64. Georeferencing: ModelPixelScale
 with one ModelTiepoint, or a ModelTransformation without rotation, giving regular x / y coordinates of the pixel
 centres (PixelIsArea or PixelIsPoint); the GeoKeyDirectory's model type and EPSG code; GDAL's nodata (tag 42113,
-read as NaN) and band unit type (tag 42112). Anything else is one InputError line naming what it is.
+read as NaN) and band unit type, scale and offset (tag 42112). Anything else is one InputError line naming what it is.
 Sources: TIFF Revision 6.0 (Adobe 1992) and its LZW and predictor sections; Adobe Photoshop TIFF Technical Note 3
 (predictor 3); OGC GeoTIFF 1.1 (19-008r4).
 """
@@ -39,7 +39,7 @@ class GeoTiff:
     """One band of a GeoTIFF with its pixel-centre coordinates."""
 
     values: np.ndarray
-    """The band, rows top down (float64; the nodata value as NaN)."""
+    """The band, rows top down (float64; the nodata value as NaN; GDAL's offset + scale x stored, where given)."""
     x: np.ndarray
     """x (easting or longitude) of each column's pixel centres."""
     y: np.ndarray
@@ -262,19 +262,28 @@ def _geokeys(tags: dict) -> dict:
     return keys
 
 
-def _unit_type(tags: dict) -> str:
-    """The band's unit type from GDAL's metadata (tag 42112: an Item of role 'unittype', or one named units)."""
+def _gdal_metadata(path, tags: dict) -> tuple[str, float, float]:
+    """(unit type, scale, offset) of the band from GDAL's metadata (tag 42112: the Items of role 'unittype', or
+    one named units; 'scale' and 'offset', the values being offset + scale x stored); '', 1, 0 where absent."""
     text = tags.get(42112)
+    units, scale, offset = "", 1.0, 0.0
     if not isinstance(text, str) or not text.strip():
-        return ""
+        return units, scale, offset
     try:
         root = ET.fromstring(text)
     except ET.ParseError:
-        return ""
+        return units, scale, offset
     for item in root.iter("Item"):
-        if item.get("role") == "unittype" or str(item.get("name", "")).lower() == "units":
-            return (item.text or "").strip()
-    return ""
+        role, value = item.get("role"), (item.text or "").strip()
+        if role == "unittype" or (not units and str(item.get("name", "")).lower() == "units"):
+            units = value
+        elif role in ("scale", "offset"):
+            try:
+                v = float(value)
+            except ValueError:
+                _refuse(path, f"a GeoTIFF whose GDAL {role} is a number (it is {value!r})")
+            scale, offset = (v, offset) if role == "scale" else (scale, v)
+    return units, scale, offset
 
 
 def read_geotiff(path) -> GeoTiff:
@@ -317,5 +326,8 @@ def read_geotiff(path) -> GeoTiff:
         # a float band's nodata compared in its own precision (GDAL writes it with 17 digits)
         vals[(values == np.asarray(nodata, dtype=values.dtype)) if values.dtype.kind == "f" else vals == nodata] = \
             np.nan
-    return GeoTiff(values=vals, x=x, y=y, epsg=epsg, geographic=model == 2, units=_unit_type(tags), nodata=nodata,
+    units, scale, offset = _gdal_metadata(path, tags)
+    if (scale, offset) != (1.0, 0.0):
+        vals = offset + scale * vals
+    return GeoTiff(values=vals, x=x, y=y, epsg=epsg, geographic=model == 2, units=units, nodata=nodata,
                    linear_units=keys.get(3076) if model == 1 else None)
