@@ -80,13 +80,15 @@ def register(app: typer.Typer) -> None:
                                    "last, the rut after all; needs machines.drive(..., passes=))"),
         slope: Optional[str] = typer.Option(None, "--slope", help="terrain slope: a grade (10%, 5 deg) or a NetCDF/"
                                             "Zarr grid with a slope variable in percent or degrees covering the "
-                                            "map's cells (taken uphill; regridded where on other coordinates)"),
+                                            "map's cells, or a GeoTIFF (taken uphill; regridded where on other "
+                                            "coordinates)"),
         slope_regrid: str = typer.Option("linear", "--slope-regrid", help="a slope raster on other coordinates: "
                                          "linear (bilinear) or nearest"),
         slope_units: Optional[str] = typer.Option(None, "--slope-units", help="units of a slope raster that "
                                                   "carries none: percent or degrees"),
         exact: bool = typer.Option(False, "--exact", help="the full model in every cell instead of the emulator"),
-        mapping: Optional[Path] = typer.Option(None, "--mapping", help="TOML [variables] role = name"),
+        mapping: Optional[Path] = typer.Option(None, "--mapping", help="TOML [variables] role = name (and [layers] "
+                                               "order = top-down/bottom-up, dim = NAME for layered snow)"),
         scheduler: Optional[str] = typer.Option(None, "--scheduler", help="a Dask scheduler, tcp://HOST:8786"),
         workers: Optional[int] = typer.Option(None, "--workers",
                                               help="local Dask workers (0: this process; default: this process "
