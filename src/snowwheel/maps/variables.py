@@ -28,7 +28,16 @@ ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...], str]] = {
     "temperature": (("temperature_in_surface_snow", "surface_snow_temperature"), ("tsn",), "K"),
     "liquid_water": (("liquid_water_content_of_surface_snow",), (), "kg/m^2"),
 }
-MAPPING_KEYS = tuple(ROLES)
+# layered snow (per-layer variables on a layer dimension, as snow models write them): role -> (CF standard names,
+# Crocus names, SI unit)
+LAYER_ROLES: dict[str, tuple[tuple[str, ...], tuple[str, ...], str]] = {
+    "layer_thickness": ((), ("SNOWDZ",), "m"),
+    "layer_density": ((), ("SNOWRHO",), "kg/m^3"),
+    "layer_temperature": ((), ("SNOWTEMP",), "K"),
+    "layer_liquid_water": ((), ("SNOWLIQ",), "kg/m^2"),
+}
+MAPPING_KEYS = tuple(ROLES) + tuple(LAYER_ROLES)
+LAYER_ORDERS = ("top-down", "bottom-up")
 # units strings in ERA5-Land files that pint does not read as they stand
 _UNIT_ALIASES = {"m of water equivalent": "m", "m of water equivalent ": "m", "kg m**-3": "kg/m^3",
                  "kg m-3": "kg/m^3", "kg m**-2": "kg/m^2", "kg m-2": "kg/m^2", "degC": "degC", "1": "dimensionless"}
@@ -52,7 +61,9 @@ class FoundVariable:
 
 def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     """A mapping file: a TOML table ``[variables]`` of role = variable name (roles: depth, swe, swe_mass, density,
-    temperature, liquid_water)."""
+    temperature, liquid_water, and for layered snow layer_thickness, layer_density, layer_temperature,
+    layer_liquid_water), and for layered snow an optional table ``[layers]`` with ``order`` ('top-down' or
+    'bottom-up') and ``dim`` (the layer dimension), returned as the keys layer_order and layer_dim."""
     try:
         with open(path, "rb") as fh:
             d = tomllib.load(fh)
@@ -61,14 +72,25 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     except tomllib.TOMLDecodeError as exc:
         raise InputError("mapping", str(path), f"a TOML file ({exc})") from None
     table = d.get("variables")
-    if not isinstance(table, dict) or set(d) - {"variables"}:
-        raise InputError("mapping", str(path), "a TOML file with one table [variables] of role = variable name")
+    layers = d.get("layers", {})
+    if not isinstance(table, dict) or not isinstance(layers, dict) or set(d) - {"variables", "layers"}:
+        raise InputError("mapping", str(path), "a TOML file with a table [variables] of role = variable name (and "
+                         "for layered snow a table [layers])")
     for k, v in table.items():
-        if k not in ROLES:
-            raise InputError(f"mapping.variables.{k}", v, f"one of the roles {', '.join(ROLES)}", str(path))
+        if k not in MAPPING_KEYS:
+            raise InputError(f"mapping.variables.{k}", v, f"one of the roles {', '.join(MAPPING_KEYS)}", str(path))
         if not isinstance(v, str):
             raise InputError(f"mapping.variables.{k}", v, "the name of a variable in the grid", str(path))
-    return dict(table)
+    out = dict(table)
+    for k, v in layers.items():
+        if k == "order" and v in LAYER_ORDERS:
+            out["layer_order"] = v
+        elif k == "dim" and isinstance(v, str):
+            out["layer_dim"] = v
+        else:
+            raise InputError(f"mapping.layers.{k}", v, "order = 'top-down' or 'bottom-up', dim = the layer "
+                             "dimension's name", str(path))
+    return out
 
 
 def _by_standard_name(ds, names: tuple[str, ...]) -> tuple[str | None, str]:
@@ -92,7 +114,7 @@ def _to_si(da, role: str, name: str):
     import pint
     ureg = _registry()
     units = str(da.attrs.get("units", "")).strip()
-    si = ROLES[role][2]
+    si = {**ROLES, **LAYER_ROLES}[role][2]
     if not units:
         raise InputError(f"{name}.units", "", f"a units attribute convertible to {si} (variable {name!r}, {role})")
     try:
@@ -124,12 +146,15 @@ def _registry():
     return _UREG
 
 
-def find_variables(ds, mapping: dict[str, str] | None = None) -> dict[str, FoundVariable]:
-    """The snow variables of ``ds`` by role, in SI; a role the grid lacks is absent. A mapped name that is not in
-    the grid, a variable of the wrong units, two variables with one standard name: one InputError line."""
+def find_variables(ds, mapping: dict[str, str] | None = None, roles=None) -> dict[str, FoundVariable]:
+    """The snow variables of ``ds`` by role (``roles``: ROLES, or LAYER_ROLES), in SI; a role the grid lacks is
+    absent. A mapped name that is not in the grid, a variable of the wrong units, two variables with one standard
+    name: one InputError line."""
     mapping = mapping or {}
+    roles = ROLES if roles is None else roles
+    label = "Crocus name" if roles is LAYER_ROLES else "ERA5-Land name"
     out: dict[str, FoundVariable] = {}
-    for role, (std, era5, _si) in ROLES.items():
+    for role, (std, era5, _si) in roles.items():
         if role in mapping:
             name, how = mapping[role], "mapping file"
             if name not in ds.data_vars:
@@ -139,7 +164,7 @@ def find_variables(ds, mapping: dict[str, str] | None = None) -> dict[str, Found
             name, how = _by_standard_name(ds, std)
             if name is None:
                 name = next((n for n in era5 if n in ds.data_vars), None)
-                how = "ERA5-Land name"
+                how = label
         if name is None:
             continue
         da = ds[name]
@@ -158,7 +183,11 @@ def snow_inputs(ds, mapping: dict[str, str] | None = None):
     """(depth m, density kg/m3, liquid water volume fraction, description) as DataArrays of the grid, from
     whatever the grid gives (docs/maps.md, "Input"): the depth itself or the water equivalent with the density;
     the liquid water from a liquid-water variable or, failing one, from the snow temperature
-    (``wetness_from_temperature``). What is missing is named in one line."""
+    (``wetness_from_temperature``); a layered grid (``snow_layers``) gives its bulk snow: the depth the layers'
+    sum, the density and the liquid water depth-weighted. What is missing is named in one line."""
+    lay = snow_layers(ds, mapping)
+    if lay is not None:
+        return bulk_of_layers(lay)
     v = find_variables(ds, mapping)
     desc = {r: f"{f.name} ({f.how}, {f.units or 'no units'})" for r, f in v.items()}
     if "density" not in v:
@@ -194,6 +223,100 @@ def snow_inputs(ds, mapping: dict[str, str] | None = None):
     return depth, rho, lw, desc
 
 
+LAYER = "layer"
+"""The layer dimension of ``snow_layers``'s arrays (last, top down)."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Layers:
+    """A layered snow grid's layers in SI, each on the grid's dimensions and LAYER (last, surface first)."""
+
+    thickness: object
+    """Layer thickness, m (0 or NaN: no layer)."""
+    density: object
+    """Layer density, kg/m3."""
+    liquid_water: object
+    """Layer liquid water, volume fraction."""
+    desc: dict
+    """Which variable was found how, the order and the rules (the store's input_variables)."""
+
+
+def snow_layers(ds, mapping: dict[str, str] | None = None) -> Layers | None:
+    """The layers of a layered snow grid (per-layer thickness and density on a layer dimension, as SNOWPACK or
+    Crocus write them; docs/maps.md, "Input"), or None where the grid has no layer thickness variable. The layer
+    dimension is the one whose name holds 'layer', or the mapping file's [layers] dim; the order is the mapping
+    file's [layers] order, or top-down for Crocus's names (layer 1 at the surface); liquid water per layer from a
+    layer liquid-water variable (kg/m2 / (1000 kg/m3 x thickness)), else from the layer temperature, else dry.
+    What is missing or ambiguous is one line."""
+    mapping = mapping or {}
+    v = find_variables(ds, mapping, LAYER_ROLES)
+    if "layer_thickness" not in v:
+        if v:
+            raise InputError("layer_thickness", None, f"a layer thickness variable beside {', '.join(v)} (Crocus "
+                             "'SNOWDZ', or 'layer_thickness = NAME' in a mapping file)")
+        return None
+    if "layer_density" not in v:
+        raise InputError("layer_density", None, "a layer density variable beside the layer thickness (Crocus "
+                         "'SNOWRHO', or 'layer_density = NAME' in a mapping file)")
+    dz = v["layer_thickness"].data
+    dim = mapping.get("layer_dim") or next((d for d in dz.dims if "layer" in str(d).lower()), None)
+    if dim is None or dim not in dz.dims:
+        raise InputError("layer_dim", dim, f"the layer dimension of {v['layer_thickness'].name} (one of "
+                         f"{', '.join(map(str, dz.dims))}: [layers] dim = NAME in a mapping file)")
+    order = mapping.get("layer_order")
+    if order is None:
+        if v["layer_thickness"].how != "Crocus name":
+            raise InputError("layer_order", None, "top-down or bottom-up: [layers] order in a mapping file (the "
+                             "grid does not say which layer is at the surface)")
+        order = "top-down"
+        order_rule = "top-down (Crocus numbers its layers from the surface)"
+    else:
+        order_rule = f"{order} (mapping file)"
+    for role, f in v.items():
+        if dim not in f.data.dims:
+            raise InputError(f"{f.name}.dims", str(f.data.dims), f"the layer dimension {dim!r} ({role})")
+
+    def top_down(a):
+        a = a.rename({dim: LAYER})
+        a = a.transpose(*[d for d in a.dims if d != LAYER], LAYER)
+        return a if order == "top-down" else a.isel({LAYER: slice(None, None, -1)})
+    thick, rho = top_down(dz), top_down(v["layer_density"].data)
+    if "layer_liquid_water" in v:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lw = top_down(v["layer_liquid_water"].data) / (RHO_WATER * thick)
+        wrule = "per layer: liquid water (kg/m2) / (1000 kg/m3 x layer thickness)"
+    elif "layer_temperature" in v:
+        lw = wetness_from_temperature(top_down(v["layer_temperature"].data))
+        wrule = (f"per layer from its temperature: below {MELT_K - WET_BAND_K:.2f} K dry (0), else moist "
+                 f"({MOIST_LIQUID_WATER:.1%} by volume) (Fierz et al. 2009, liquid water content classes)")
+    else:
+        lw = rho * 0.0
+        wrule = "no layer temperature or liquid water in the grid: taken dry (0)"
+    desc = {r: f"{f.name} ({f.how}, {f.units or 'no units'})" for r, f in v.items()}
+    desc.update({"layers": f"{thick.sizes[LAYER]} layers on dimension {dim!r}, {order_rule}; empty where the "
+                 "thickness is 0 or missing", "wetness_rule": wrule})
+    return Layers(thickness=thick, density=rho, liquid_water=lw, desc=desc)
+
+
+def bulk_of_layers(lay: Layers):
+    """(depth, density, liquid water, description) of the bulk snow of ``lay``: the depth the sum of the layers'
+    thickness (missing where every layer is), the density the depth-weighted mean (the mass per area over the
+    depth: missing where a layer of snow has none), the liquid water the depth-weighted mean (the water's volume
+    over the snow's)."""
+    thick = lay.thickness
+    snow = thick > 0
+    dz = thick.where(snow, 0.0)
+    depth = dz.sum(LAYER).where(thick.notnull().any(LAYER))
+    some = depth.where(depth > 0)
+    rho = (dz * lay.density.where(snow, 0.0)).sum(LAYER, skipna=False) / some
+    lw = (dz * lay.liquid_water.where(snow, 0.0)).sum(LAYER, skipna=False) / some
+    desc = dict(lay.desc)
+    desc["depth_rule"] = "bulk of the layers: depth = sum of the layer thicknesses"
+    desc["density_rule"] = "bulk of the layers: depth-weighted mean density (mass per area / depth)"
+    desc["wetness_rule"] += "; bulk: depth-weighted mean"
+    return depth, rho, lw, desc
+
+
 MELT_K = 273.15
 WET_BAND_K = 0.1
 """Snow within this of 0 C is taken as at the melting point, K."""
@@ -209,6 +332,9 @@ def wetness_from_temperature(temperature_k):
 
 GRIB_SUFFIXES = (".grib", ".grib1", ".grib2", ".grb", ".grb1", ".grb2")
 GEOTIFF_SUFFIXES = (".tif", ".tiff", ".geotiff")
+GEOGRAPHIC_EPSG = (4326, 4258)
+"""Geographic CRSs (WGS 84, ETRS89) whose latitude/longitude are taken as the map's (they differ by under a
+metre, far below a grid cell)."""
 
 
 def open_grid(path, what: str = "FILE"):
@@ -219,8 +345,8 @@ def open_grid(path, what: str = "FILE"):
     if not p.exists():
         raise InputError(what, str(path), "an existing NetCDF, Zarr or GRIB file")
     if p.suffix.lower() in GEOTIFF_SUFFIXES:
-        raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (GeoTIFF needs rioxarray, which snowwheel "
-                         "does not depend on: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
+        raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (a GeoTIFF is read only as a --slope "
+                         "raster: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
     try:
         if p.is_dir() or p.suffix == ".zarr":
             return xr.open_zarr(p)
@@ -237,44 +363,153 @@ def open_grid(path, what: str = "FILE"):
 
 
 SLOPE_NAMES = ("slope", "slope_pct", "slope_deg", "terrain_slope")
+SLOPE_REGRID = {"linear": "bilinear interpolation", "nearest": "the nearest raster cell"}
+"""How a slope raster on another grid is brought to the map's cells (xarray ``interp``, through SciPy)."""
 
 
-def read_slope(spec, like, space: list[str]):
+def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: str | None = None, crs=None):
     """The terrain slope as rise over run, taken uphill: None -> None (level ground); a grade ('10%', '5 deg', 0.1)
     -> that constant; a grid file -> its slope variable (named slope, or its only variable) in percent or degrees
-    (its units attribute, read with pint), on the map's own spatial coordinates ``space`` of ``like`` (a snow
-    DataArray), else one line. Returns (grade: float or DataArray over ``space``, description)."""
+    (its units attribute, read with pint; ``units`` where it has none), on the map's spatial dimensions ``space``
+    of ``like`` (a snow DataArray): on the map's own coordinates as it is, on other coordinates that cover the
+    map's cells regridded to them (``regrid``: 'linear', bilinear, or 'nearest'), else one line; a GeoTIFF
+    (``geotiff_slope``) likewise. ``crs``: (EPSG code or None, what it is) of the snow grid (``crs.grid_epsg``): a
+    raster in another CRS is refused. Returns (grade: float or DataArray over ``space`` on ``like``'s
+    coordinates, description)."""
     from ..machines.machine import parse_grade
+    if regrid not in SLOPE_REGRID:
+        raise InputError("slope_regrid", regrid, "linear (bilinear) or nearest")
     if spec is None:
         return None, "level ground (no slope given)"
     p = Path(str(spec))
     if not p.exists():
         g = parse_grade(spec)
         return g, f"constant {100 * g:g} % (rise over run {g:g})"
+    if p.suffix.lower() in GEOTIFF_SUFFIXES:
+        da, name = geotiff_slope(p, like, space, crs), "slope"
+        if not da.attrs.get("units") and not units:
+            raise InputError("slope_units", None, f"percent or degrees: the GeoTIFF {p.name} names no units "
+                             "(--slope-units)")
+    else:
+        da, name = _grid_slope(p, space, crs)
+    if sorted(da.dims) != sorted(space):
+        raise InputError("slope", str(spec), f"a slope on the map's dimensions {tuple(space)} (variable {name!r} "
+                         f"has {tuple(da.dims)})")
+    given = str(da.attrs.get("units", "")).strip()
+    if given and units and _slope_units(given, name) != _slope_units(units, name):
+        raise InputError("slope_units", units, f"the raster's own units {given!r} (variable {name!r}) or none")
+    da, how = on_map_grid(da, like, space, regrid, str(spec))
+    used = given or (units or "").strip()
+    fac, angle = _slope_units(used, name)
+    grade = np.tan(da * fac) if angle else da * fac
+    return grade, f"{name} from {p.name} ({used}{'' if given else ', as given by slope_units'}), {how}, taken uphill"
+
+
+def _grid_slope(p: Path, space, crs):
+    """The slope variable of a NetCDF / Zarr raster (named slope, or its only variable), in the snow grid's CRS."""
+    from .crs import grid_epsg
     ds = open_grid(p, "slope")
     names = [v for v in ds.data_vars if str(v).lower() in SLOPE_NAMES] or \
         [v for v in ds.data_vars if "slope" in str(v).lower() or "slope" in str(ds[v].attrs.get("long_name", ""))]
     if not names and len(ds.data_vars) == 1:
         names = list(ds.data_vars)
     if len(names) != 1:
-        raise InputError("slope", str(spec), f"a grid with one slope variable (named slope; found "
+        raise InputError("slope", str(p), f"a grid with one slope variable (named slope; found "
                          f"{', '.join(map(str, ds.data_vars)) or 'none'})")
-    name = names[0]
-    da = ds[name].squeeze(drop=True)
-    if sorted(da.dims) != sorted(space):
-        raise InputError("slope", str(spec), f"a slope on the map's dimensions {tuple(space)} (variable {name!r} "
-                         f"has {tuple(da.dims)})")
+    if crs is not None and crs[0] is not None and all(d in ds.coords for d in space):
+        code, _what = grid_epsg(ds, space)
+        if code is not None and code != crs[0] and not {code, crs[0]} <= set(GEOGRAPHIC_EPSG):
+            raise InputError("slope", str(p), f"a slope raster in the map's CRS EPSG:{crs[0]} (it is in EPSG:{code}: "
+                             f"reproject it, e.g. gdalwarp -t_srs EPSG:{crs[0]})")
+    return ds[names[0]].squeeze(drop=True), names[0]
+
+
+def geotiff_slope(p: Path, like, space, crs):
+    """A GeoTIFF slope (``maps.geotiff``) as a DataArray on the map's spatial dimension names: in EPSG:4326 or
+    4258 latitude/longitude on a map on latitude/longitude; in a projected CRS, the map's own EPSG code (its x / y
+    in metres, scaled to the map's km where its coordinates are in km). Another CRS is one line saying to
+    reproject it (snowwheel does not reproject)."""
+    import xarray as xr
+
+    from .crs import axis_kind
+    from .geotiff import read_geotiff
+    g = read_geotiff(p)
+    kinds = {axis_kind(d, like[d].attrs): d for d in space}
+    epsg, what = crs if crs is not None else (None, "no grid mapping")
+    target = f"EPSG:{epsg}" if epsg else "the map's CRS"
+    its = f"EPSG:{g.epsg}" if g.epsg else "a user-defined CRS"
+
+    def refuse(why):
+        raise InputError("slope", str(p), f"a GeoTIFF in {target} ({why}: reproject it, e.g. gdalwarp -t_srs "
+                         f"{target if epsg else 'EPSG:NNNN'}; snowwheel does not reproject)")
+    if epsg is None and set(kinds) != {"lat", "lon"}:
+        raise InputError("slope", str(p), f"a map grid with a known CRS to match a GeoTIFF to (the snow grid has "
+                         f"{what}: convert the slope to NetCDF on the grid's coordinates)")
+    if g.geographic:
+        if g.epsg not in GEOGRAPHIC_EPSG or set(kinds) != {"lat", "lon"} or epsg not in (None, *GEOGRAPHIC_EPSG):
+            refuse(f"it is in {its} latitude/longitude")
+        dims, scale = (kinds["lat"], kinds["lon"]), 1.0
+    else:
+        if g.epsg != epsg or set(kinds) != {"x", "y"}:
+            refuse(f"it is in {its}")
+        if g.linear_units not in (None, 9001):
+            raise InputError("slope", str(p), f"a GeoTIFF with coordinates in metres (ProjLinearUnitsGeoKey 9001; "
+                             f"it has {g.linear_units})")
+        dims = (kinds["y"], kinds["x"])
+        scale = _length_scale(like[kinds["x"]].attrs.get("units", "m"), kinds["x"])
+    return xr.DataArray(g.values, dims=dims, coords={dims[0]: g.y * scale, dims[1]: g.x * scale},
+                        attrs={"units": g.units} if g.units else {}, name="slope")
+
+
+def _length_scale(units: str, name: str) -> float:
+    """Metres to the map's coordinate units (m, km; pint)."""
+    import pint
+    try:
+        return float(_registry().Quantity(1.0, "m").to(str(units).strip() or "m").magnitude)
+    except (pint.errors.PintError, ValueError, TypeError):
+        raise InputError(f"{name}.units", units, "a length (the map's projected coordinates)") from None
+
+
+def on_map_grid(da, like, space: list[str], method: str, what: str):
+    """``da`` (dims ``space``) on ``like``'s coordinates, loaded: as it is where its coordinates are the map's
+    (within 1e-6 of the largest), else regridded by xarray's ``interp`` (``method`` linear or nearest) where they
+    cover the map's cells (within that tolerance); a raster that does not cover them is one line naming both
+    extents. Returns (the DataArray over ``space``, how it was brought to the map's cells)."""
+    moved = []
     for dim in space:
-        a, b = np.asarray(like[dim].values), np.asarray(da[dim].values) if dim in da.coords else None
-        if b is None or a.shape != b.shape or not np.allclose(a.astype(float), b.astype(float), rtol=0.0,
-                                                                atol=1e-6 * max(1.0, float(np.abs(a).max()))):
-            raise InputError("slope", str(spec), f"a slope on the map's grid (its {dim} coordinates differ from "
-                             "the snow grid's: regrid it first)")
-    units = str(da.attrs.get("units", "")).strip()
-    fac, angle = _slope_units(units, name)
-    vals = da.transpose(*space)
-    grade = np.tan(vals * fac) if angle else vals * fac
-    return grade, f"{name} from {p.name} ({units}), taken uphill"
+        if dim not in da.coords:
+            raise InputError("slope", what, f"a slope raster with {dim} coordinates")
+        a = np.asarray(like[dim].values, dtype=float)
+        b = np.asarray(da[dim].values, dtype=float)
+        tol = 1e-6 * max(1.0, float(np.abs(a).max()))
+        if a.shape == b.shape:                   # the map's coordinates, in its order or another
+            order = np.argsort(b, kind="stable")
+            at = np.clip(np.searchsorted(b[order], a), 0, b.size - 1)
+            near = np.where(np.abs(b[order][np.maximum(at - 1, 0)] - a) < np.abs(b[order][at] - a),
+                            np.maximum(at - 1, 0), at)
+            if np.allclose(b[order][near], a, rtol=0.0, atol=tol) and np.unique(near).size == a.size:
+                da = da.isel({dim: order[near]})
+                continue
+        lo, hi = float(b.min()), float(b.max())
+        if lo > a.min() + tol or hi < a.max() - tol:
+            raise InputError("slope", what, f"a slope raster covering the map's cells (its {dim} {lo:.7g} to "
+                             f"{hi:.7g} does not cover the map's {a.min():.7g} to {a.max():.7g})")
+        da = da.sortby(dim)
+        b = np.sort(b)
+        i0 = max(0, int(np.searchsorted(b, a.min(), side="right")) - 1)
+        i1 = min(b.size, int(np.searchsorted(b, a.max(), side="left")) + 1)
+        da = da.isel({dim: slice(i0, i1)})           # only the part over the map is read
+        moved.append((dim, np.clip(a, lo, hi), b.size, lo, hi))
+    da = da.transpose(*space).load()
+    if moved:
+        shape = " x ".join(str(da.sizes[d]) for d in space)
+        da = da.interp({dim: t for dim, t, *_ in moved}, method=method, assume_sorted=True)
+        how = (f"regridded to the map's cells by {SLOPE_REGRID[method]} (xarray interp, SciPy) from its "
+               + ", ".join(f"{dim} {lo:.7g} to {hi:.7g} ({n} values)" for dim, _t, n, lo, hi in moved)
+               + f" ({shape} cells read)")
+    else:
+        how = "on the map's own grid"
+    return da.assign_coords({d: like[d].values for d in space}), how
 
 
 def _slope_units(units: str, name: str):
