@@ -348,3 +348,66 @@ def test_a_table_is_reused_only_where_it_covers_the_map(example_nc, tmp_path):
         run_map(example_nc, tmp_path / "d.zarr", machine="forwarder-8w", model=SYN, check_sample=0, passes=2,
                 table=tmp_path / "a.zarr")
     assert "this map's machine and passes" in str(e.value)
+
+
+def test_the_store_keeps_text_as_utf8_bytes_read_as_text(example_nc, tmp_path):
+    """verdict and reason are fixed-width UTF-8 bytes in the store (|S7; the reason as wide as the longest text the
+    table and the bad-cell rules hold) that xarray reads as text; reason_node names the table node whose reason a
+    cell carries, and the synthetic model solved at that node's place gives that reason and the cell's verdict."""
+    import zarr
+    from snowwheel.maps.cells import CellInput
+    out = tmp_path / "m.zarr"
+    run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=10, check_sample=0)
+    g = zarr.open_group(str(out), mode="r", zarr_format=2)
+    width = max(len(t) for t in ("synthetic: runs", "synthetic: no slip balances",
+                                 "bad: liquid water (or temperature) missing"))     # the longest text these cells hold
+    assert g["verdict"].dtype == np.dtype("S7") and g["reason"].dtype.kind == "S"
+    assert g["reason"].dtype.itemsize >= width and g["reason"].attrs["_Encoding"] == "utf-8"
+    ds = xr.open_zarr(out)
+    verdict, reason, node = ds.verdict.values, ds.reason.values, ds.reason_node.values
+    assert isinstance(ds.reason.isel(time=0, latitude=0, longitude=0).values.item(), str)
+    assert (node[np.isin(verdict, ["bad", "no-snow"])] == -1).all()
+    rng = np.random.default_rng(0)
+    for i in rng.choice(np.flatnonzero(np.isin(verdict.ravel(), ["go", "no-go"])), 20, replace=False):
+        k = int(node.ravel()[i])
+        at = ds.isel(table_node=k)
+        cell = synthetic_cell(None, CellInput(depth=float(at.table_node_depth_m), density=float(at.table_node_density),
+                                              liquid_water=float(at.table_node_liquid_water),
+                                              slope=float(at.table_node_slope_pct) / 100))
+        assert cell["reason"] == reason.ravel()[i] and cell["verdict"] == verdict.ravel()[i]
+    assert set(np.unique(reason[verdict == "bad"])) <= {"bad: snow density outside 50-700 kg/m3",
+                                                         "bad: snow depth (or water equivalent) missing",
+                                                         "bad: snow density missing"}
+    nc = xr.open_dataset(run_map(example_nc, tmp_path / "m.nc", machine="forwarder-8w", model=SYN, chunk_cells=10,
+                                 check_sample=0).output)
+    np.testing.assert_array_equal(nc.reason.values, reason)
+    np.testing.assert_array_equal(nc.reason_node.values, node)
+
+
+def test_a_damaged_chunk_file_fails_its_checksum_and_is_recomputed(example_nc, tmp_path):
+    """A reason chunk file overwritten with bytes of the same length no longer matches its marker's CRC-32: the
+    resume recomputes that chunk alone and the map is as before."""
+    out = tmp_path / "m.zarr"
+    run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=10, check_sample=0)
+    before = xr.open_zarr(out).reason.values
+    victim = sorted(f for f in (out / "reason").iterdir() if not f.name.startswith("."))[1]
+    victim.write_bytes(bytes(len(victim.read_bytes())))
+    s = run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=10, check_sample=0, resume=True)
+    assert s.computed_chunks == 1
+    np.testing.assert_array_equal(xr.open_zarr(out).reason.values, before)
+
+
+def test_a_process_pool_gives_the_same_map(example_nc, tmp_path):
+    """processes=2: the table, the chunks (their inputs read by the workers) and the check on a local pool of two
+    processes give the map of this process, value for value; processes with workers is refused."""
+    from snowwheel.errors import InputError
+    one = run_map(example_nc, tmp_path / "one.zarr", machine="forwarder-8w", model=SYN, chunk_cells=10,
+                  check_sample=20)
+    two = run_map(example_nc, tmp_path / "two.zarr", machine="forwarder-8w", model=SYN, chunk_cells=10,
+                  check_sample=20, processes=2)
+    assert two.table_solves == one.table_solves > 0 and two.error_check == one.error_check
+    a, b = xr.open_zarr(one.output), xr.open_zarr(two.output)
+    for v in ("verdict", "reason", "reason_node", "spare_drawbar_pull_N", "rut_depth_m", "max_slope_pct"):
+        np.testing.assert_array_equal(a[v].values, b[v].values)
+    with pytest.raises(InputError):
+        run_map(example_nc, tmp_path / "x.zarr", machine="forwarder-8w", model=SYN, processes=2, workers=1)

@@ -31,8 +31,9 @@ def plot_map(store: Path, var: str, time: str | None, out: Path) -> Path:
         ds = xr.open_zarr(store, consolidated=True)
     except (OSError, ValueError, KeyError) as exc:
         raise InputError("STORE", str(store), f"a map store written by snowwheel map ({exc})") from None
-    if var not in ds.data_vars or var == "reason":
-        allowed = ", ".join(v for v in ds.data_vars if v != "reason")
+    plottable = [v for v in ds.data_vars if v not in ("reason", "reason_node") and ds[v].dims == ds.verdict.dims]
+    if var not in plottable:
+        allowed = ", ".join(plottable)
         raise InputError("var", var, f"one of {allowed}")
     da = ds[var]
     tdims = [d for d in da.dims if np.issubdtype(ds[d].dtype, np.datetime64)]
@@ -51,7 +52,7 @@ def plot_map(store: Path, var: str, time: str | None, out: Path) -> Path:
     fig = new_figure(7.0, 5.0)
     ax = fig.add_subplot()
     x, y = ds[xdim].values, ds[ydim].values
-    if da.dtype.kind in "US":
+    if da.dtype.kind in "USO":          # the verdict: text (UTF-8 bytes in the store, read as text)
         names = list(CLASS_COLOURS)
         codes = np.vectorize(lambda s: names.index(s) if s in names else -1)(da.values)
         cmap = ListedColormap([CLASS_COLOURS[n][0] for n in names])
@@ -87,6 +88,9 @@ def register(app: typer.Typer) -> None:
         workers: Optional[int] = typer.Option(None, "--workers",
                                               help="local Dask workers (0: this process; default: this process "
                                                    "with the emulator, a process pool with --exact)"),
+        processes: Optional[int] = typer.Option(None, "--processes",
+                                                help="a local process pool of N processes for the emulator's table, "
+                                                     "the chunks and the check (or --exact's cells)"),
         resume: bool = typer.Option(False, "--resume", help="continue an interrupted map: only missing chunks"),
         overwrite: bool = typer.Option(False, "--overwrite", help="replace an existing map store"),
         check: int = typer.Option(500, "--check", help="cells sampled to measure the emulator's error (3,000 "
@@ -104,8 +108,8 @@ def register(app: typer.Typer) -> None:
 
         from ..maps import run_map
         s = run_map(file, output, machine=machine, passes=passes, exact=exact, mapping=mapping, model=model, slope=slope,
-                    scheduler=scheduler, workers=workers, resume=resume, overwrite=overwrite, check_sample=check,
-                    chunk_cells=chunk_cells, max_solves=max_solves, table=table)
+                    scheduler=scheduler, workers=workers, processes=processes, resume=resume, overwrite=overwrite,
+                    check_sample=check, chunk_cells=chunk_cells, max_solves=max_solves, table=table)
         if as_json:
             typer.echo(json.dumps(asdict(s), indent=2))
             return

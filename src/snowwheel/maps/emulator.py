@@ -129,11 +129,33 @@ class Table:
                                     dtype=object if width is None else f"<U{width}")
         return cache[width]
 
+    def node_reasons(self, width: int) -> np.ndarray:
+        """The model's reason at every node (without the node's name), as UTF-8 bytes of at most ``width`` bytes
+        (cut at a character boundary), built once per table: what a map store keeps per cell."""
+        cache = self.__dict__.setdefault("_reason_bytes", {})
+        if width not in cache:
+            idx = self.arrays()[12]
+            cut = [utf8_cut(t, width) for t in self.reasons]
+            cache[width] = np.array(cut, dtype=f"S{width}")[idx] if cut else np.zeros(0, f"S{width}")
+        return cache[width]
+
+    def node_places(self) -> dict[str, np.ndarray]:
+        """Every node's depth (m), density (kg/m3), liquid water (volume fraction) and slope (rise over run), in the
+        order of the nodes the lookup returns."""
+        arrays = self.arrays()
+        keys = arrays[13]
+        return {"depth": arrays[10], "density": keys[:, 0], "liquid_water": keys[:, 1], "slope": keys[:, 2]}
+
     def arrays(self) -> tuple:
         """The flat arrays of the compiled lookup (maps._kernel.emulate_kernel), built once per table."""
         if getattr(self, "_arrays", None) is None:
             self._arrays = _arrays(self.density, self.liquid_water, self.slope, self.columns)
         return self._arrays
+
+
+def utf8_cut(text: str, width: int) -> bytes:
+    """``text`` as UTF-8, cut to at most ``width`` bytes at a character boundary."""
+    return text.encode("utf-8")[:width].decode("utf-8", "ignore").encode("utf-8")
 
 
 def _scs(a: tuple, b: tuple) -> tuple:

@@ -1,9 +1,10 @@
 """The chunked map run: grid in, map out (docs/maps.md).
 
 The cells are cut into chunks of whole latitude rows (all times); each chunk is computed as one task on the sweeps'
-executors (a process pool, a local Dask cluster or any Dask scheduler: ``snowwheel.sweeps.runner.executor``),
-written into its region of a Zarr store (format 2) and then marked done with a CRC-32 of every array
-(``sweeps.store.checksum``, markers and manifest written by ``sweeps.store.atomic_write_text``); the store is
+executors (this process, a process pool, a local Dask cluster or any Dask scheduler:
+``snowwheel.sweeps.runner.executor``), which also encodes its Zarr (format 2) chunk files; this process alone writes
+them and then marks the chunk done with a CRC-32 of every chunk file (markers and manifest written by
+``sweeps.store.atomic_write_text``); the store is
 held by ``sweeps.lock.StoreLock`` while written. ``resume=True`` verifies every marked chunk against its checksums
 and computes the others, so a killed run resumed gives the same map.
 """
@@ -19,6 +20,7 @@ import json
 import math
 import os
 import shutil
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,7 +30,7 @@ from .. import __version__
 from ..errors import InputError
 from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, check_passes, classify_codes, classify_input, \
     machine_cell
-from .emulator import MAX_SOLVES, Table, build_table, check_error, emulate, table_axes
+from .emulator import MAX_SOLVES, REGIMES, Table, build_table, check_error, emulate_codes, table_axes, utf8_cut
 from ..sweeps.store import to_netcdf, work_path
 from .variables import open_grid, read_slope, snow_inputs
 
@@ -38,7 +40,10 @@ CHECK_SAMPLE = 500
 """Cells of a map the emulator's error check solves with the full model by default (no disagreement in 500 bounds
 the share of differing verdicts below 0.6 % at 95 %; 3,000 are needed to bound it below 0.1 %)."""
 REASON_WIDTH = 240
-"""Reasons are stored as fixed-width strings of this many characters."""
+"""Reasons are stored as UTF-8 bytes of at most this many (fixed width: an emulator map's the longest reason its
+table and the bad-cell texts hold, a full-model map's this)."""
+VERDICT_DTYPE = "S7"
+"""Verdicts are stored as UTF-8 bytes of this fixed width (xarray reads them as text: ``_Encoding = utf-8``)."""
 MAX_CHUNK_BYTES = 2 ** 27
 """A chunk is cut to fewer rows where its reasons would pass this many bytes (memory per chunk; the codecs take at
 most 2 GiB)."""
@@ -108,37 +113,43 @@ def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, m
 
 
 def compute_block(depth, density, water, slope=None, *, machine, model, table_json: str | None,
-                  passes: int = 1) -> dict[str, np.ndarray]:
+                  passes: int = 1, width: int = REASON_WIDTH) -> dict[str, np.ndarray]:
     """One chunk's arrays (any shape) from its SI inputs (slope rise over run, None: level): the bad and no-snow
-    cells classified, the valid ones by the emulator (``table_json``) or by the full ``model``."""
+    cells classified, the valid ones by the emulator (``table_json``; then also ``reason_node``, the table node
+    whose reason a cell carries, -1 for none) or by the full ``model``; verdict and reason as UTF-8 bytes (the
+    reason cut to ``width`` bytes), as the store keeps them."""
     shape = np.shape(depth)
     slope = np.zeros(shape) if slope is None else np.broadcast_to(np.asarray(slope, dtype=float), shape)
     code, texts = classify_codes(depth, density, water, slope)
     code = code.ravel()
-    klass = np.array(["", *("bad" if t.startswith("bad") else "no-snow" for t in texts)], dtype="<U7")
-    out = {"verdict": klass[code], "reason": np.array(["", *texts], dtype=f"<U{REASON_WIDTH}")[code]}
+    klass = np.array([b"", *(b"bad" if t.startswith("bad") else b"no-snow" for t in texts)], dtype=VERDICT_DTYPE)
+    out = {"verdict": klass[code], "reason": np.array([b"", *(utf8_cut(t, width) for t in texts)],
+                                                      dtype=f"S{width}")[code]}
     for k in NUMBERS:
         out[k] = np.full(code.size, np.nan)
     ok = np.flatnonzero(code == 0)
     d, r, w, s = (np.asarray(a, dtype=float).ravel()[ok] for a in (depth, density, water, slope))
+    if table_json is not None:
+        out["reason_node"] = np.full(code.size, -1, dtype=np.int32)
     if ok.size:
         if table_json is not None:
-            res = emulate(_table(table_json), d, r, w, s, width=REASON_WIDTH)
-            for k in ("verdict", "reason", *NUMBERS):
+            table = _table(table_json)
+            reg, vals, node = emulate_codes(table, d, r, w, s)
+            res = {"verdict": np.array(REGIMES, dtype=VERDICT_DTYPE)[reg], "reason": table.node_reasons(width)[node],
+                   "reason_node": node.astype(np.int32), **{k: vals[:, j] for j, k in enumerate(NUMBERS)}}
+            for k, v in res.items():
                 if ok.size == code.size:
-                    out[k] = res[k]
+                    out[k] = v
                 else:
-                    out[k][ok] = res[k]
+                    out[k][ok] = v
         else:
             rows = [model(machine, CellInput(depth=float(d[n]), density=float(r[n]), liquid_water=float(w[n]),
                                              slope=float(s[n]), passes=passes)) for n in range(ok.size)]
-            out["verdict"][ok] = [x["verdict"] for x in rows]
-            out["reason"][ok] = [x["reason"][:REASON_WIDTH] for x in rows]
+            out["verdict"][ok] = [x["verdict"].encode("utf-8") for x in rows]
+            out["reason"][ok] = [utf8_cut(x["reason"], width) for x in rows]
             for k in NUMBERS:
                 out[k][ok] = [x[k] for x in rows]
-    blk = {"verdict": out["verdict"].reshape(shape), "reason": out["reason"].reshape(shape)}
-    blk.update({k: np.asarray(out[k], dtype="float64").reshape(shape) for k in NUMBERS})
-    return blk
+    return {k: v.reshape(shape) for k, v in out.items()}
 
 
 @functools.lru_cache(maxsize=2)
@@ -148,10 +159,38 @@ def _table(table_json: str) -> Table:
 
 
 def _task(args):
-    """A chunk's computation on a worker (picklable: the arguments only)."""
-    depth, density, water, slope, machine, model, table_json, passes = args
-    return compute_block(depth, density, water, slope, machine=machine, model=model, table_json=table_json,
-                         passes=passes)
+    """A chunk's computation on a worker (picklable: the arguments only): its chunk files, their CRC-32 and the
+    counts per verdict (``layout``: each variable's Zarr format-2 metadata)."""
+    depth, density, water, slope, machine, model, table_json, passes, width, layout = args
+    if not isinstance(depth, np.ndarray):          # lazy inputs (xarray): read here, in this process alone
+        import dask
+        with dask.config.set(scheduler="synchronous"):
+            depth, density, water, slope = (None if a is None else a.values for a in (depth, density, water, slope))
+    blk = compute_block(depth, density, water, slope, machine=machine, model=model, table_json=table_json,
+                        passes=passes, width=width)
+    counts = {v: int((blk["verdict"] == v.encode()).sum()) for v in VERDICTS}
+    files = {n: chunk_bytes(blk[n], layout[n]) for n in sorted(layout)}
+    return files, {n: zlib.crc32(f) for n, f in files.items()}, counts
+
+
+def chunk_bytes(a: np.ndarray, meta: dict) -> bytes:
+    """One Zarr format-2 chunk file of ``a`` (a chunk's data, shorter than the chunk at the array's end): the data in
+    the array's dtype and C order at the full chunk shape, padded with the fill value, through the compressor."""
+    import numcodecs
+    if meta.get("filters") or meta.get("order", "C") != "C":
+        raise ValueError("a map store's arrays have no filters and C order")
+    dtype = np.dtype(meta["dtype"])
+    full = np.asarray(a, dtype=dtype)
+    if full.shape != tuple(meta["chunks"]):
+        fill = meta.get("fill_value")
+        pad = np.zeros(meta["chunks"], dtype=dtype)
+        if fill is not None:
+            pad[...] = np.nan if fill == "NaN" else fill
+        pad[tuple(slice(0, n) for n in a.shape)] = full
+        full = pad
+    raw = np.ascontiguousarray(full)
+    comp = meta.get("compressor")
+    return bytes(numcodecs.get_codec(comp).encode(raw)) if comp else raw.tobytes()
 
 
 def _cell_call(model, machine, c):
@@ -159,13 +198,16 @@ def _cell_call(model, machine, c):
 
 
 def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapping=None, model=None,
-            slope=None, scheduler: str | None = None, workers: int | None = None, resume: bool = False,
-            overwrite: bool = False, check_sample: int = CHECK_SAMPLE, seed: int = 0, chunk_cells: int = 2000,
-            max_solves: int = MAX_SOLVES, table=None, progress=None) -> MapSummary:
+            slope=None, scheduler: str | None = None, workers: int | None = None, processes: int | None = None,
+            resume: bool = False, overwrite: bool = False, check_sample: int = CHECK_SAMPLE, seed: int = 0,
+            chunk_cells: int = 2000, max_solves: int = MAX_SOLVES, table=None, progress=None) -> MapSummary:
     """Map ``machine``'s verdict over the grid at ``path`` into the Zarr store ``output`` (docs/maps.md);
     ``slope``: None (level), a grade ('10%', '5 deg', 0.1) or a grid file with a slope variable; ``table``: an
     emulator table to use instead of building one (a Table, or the path of a store's _snowwheel/emulator.json or
-    of a map store), of this machine and passes and covering the map's cells."""
+    of a map store), of this machine and passes and covering the map's cells; where it runs: this process (the
+    emulator's default), ``processes`` (a local process pool of that many, for the table, the chunks and the check;
+    the full model's default: one per core), ``workers`` (a local Dask cluster) or ``scheduler`` (a Dask
+    scheduler)."""
     import time as _time
 
     import xarray as xr
@@ -180,6 +222,9 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
         raise InputError("chunk_cells", chunk_cells, "1 to 10^7")
     if not 0 <= check_sample <= 10 ** 5:
         raise InputError("check_sample", check_sample, "0 to 100000")
+    if processes is not None and (isinstance(processes, bool) or not isinstance(processes, int)
+                                  or not 1 <= processes <= 1024 or workers is not None or scheduler is not None):
+        raise InputError("processes", processes, "an integer 1 to 1024, without workers or a scheduler")
     mapping_table = read_mapping(mapping) if mapping is not None else None
     model_fn = resolve_model(model)
     passes = check_passes(passes)
@@ -215,12 +260,13 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             raise InputError("output", str(out), "a new path (it holds a map: --resume or --overwrite)")
     ny, nx = depth.sizes[space[0]], depth.sizes[space[1]]
     nt = depth.sizes[tdim] if tdim else 1
-    rows = max(1, min(chunk_cells // max(1, nx), MAX_CHUNK_BYTES // (4 * REASON_WIDTH * nx * nt)))
+    rows = max(1, min(chunk_cells // max(1, nx), MAX_CHUNK_BYTES // (REASON_WIDTH * nx * nt)))
     starts = list(range(0, ny, rows))
     t0 = _time.perf_counter()
     secs = {"table": 0.0, "chunks": 0.0, "check": 0.0}
-    with StoreLock(final, identity), executor(workers=(0 if workers is None and not exact else workers),
-                                           scheduler=scheduler) as (ex, _backend, n_workers):
+    serial = workers is None and processes is None and not exact
+    with StoreLock(final, identity), executor(workers=0 if serial else workers, scheduler=scheduler,
+                                              processes=processes) as (ex, _backend, n_workers):
         for stale in out.parent.glob(f".{out.name}.creating-*"):   # a store a killed run was creating
             shutil.rmtree(stale, ignore_errors=True)
         if out.exists() and not resume:
@@ -241,21 +287,24 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             t = _table(table_json)
             table_notes = t.notes + [f"jump: {j}" for j in t.jumps[:20]]
         secs["table"] = _time.perf_counter() - t0
+        width = REASON_WIDTH if table_json is None else _reason_width(_table(table_json))
         if not out.exists():
-            _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json)
+            _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width)
         t1 = _time.perf_counter()
-        todo = [k for k, a in enumerate(starts) if not _verified(out, k, a, min(a + rows, ny), space[0])]
+        store = _Store(out, dims, space[0], ("verdict", "reason", *NUMBERS)
+                       + (("reason_node",) if table_json is not None else ()))
+        todo = [k for k, a in enumerate(starts) if not store.verified(k, a, min(a + rows, ny))]
         sel = lambda a: {space[0]: slice(a, min(a + rows, ny))}  # noqa: E731
-        def submit(k):   # a chunk's inputs are read only when it is submitted
+        lazy = _backend == "processes"    # a local pool's processes read their chunk's inputs from the file
+        def submit(k):   # a chunk's inputs are read only when it is submitted (or by the worker)
             part = sel(starts[k])
-            return k, ex.submit(_task, (depth.isel(part).values, rho.isel(part).values, lw.isel(part).values,
-                                        None if sl is None else sl.isel(part).values, m, model_fn, table_json,
-                                        passes))
+            ins = [None if a is None else (a.isel(part) if lazy else a.isel(part).values) for a in (depth, rho, lw, sl)]
+            return k, ex.submit(_task, (*ins, m, model_fn, table_json, passes, width, store.layout))
         queue = iter(todo)
         pending = collections.deque(submit(k) for k in itertools.islice(queue, 2 * n_workers + 1))
         while pending:   # at most 2 x workers + 1 chunks in flight, written in order
             k, fut = pending.popleft()
-            _write_chunk(out, k, starts[k], min(starts[k] + rows, ny), space[0], fut.result(), dims)
+            store.write(k, starts[k], min(starts[k] + rows, ny), fut.result())
             nxt = next(queue, None)
             if nxt is not None:
                 pending.append(submit(nxt))
@@ -315,7 +364,7 @@ def _streamed_axes(depth, rho, lw, sl, row_dim, starts, rows, ranges=False):
         sel = {row_dim: slice(a, a + rows)}
         d, r, w = (x.isel(sel).values.ravel() for x in (depth, rho, lw))
         s = np.zeros_like(d) if sl is None else sl.isel(sel).values.ravel()
-        ok = classify_input(d, r, w, s) == ""
+        ok = classify_codes(d, r, w, s)[0] == 0
         if ok.any():
             lo_hi.append((d[ok].max(), r[ok].min(), r[ok].max(), d[ok].min()))
             for vals, got in ((w[ok], waters), (s[ok], slopes)):
@@ -359,23 +408,52 @@ def _manifest(out: Path) -> dict | None:
     return mf if isinstance(mf, dict) and mf.get("kind") == KIND else None
 
 
-def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json):
+def _reason_width(table: Table) -> int:
+    """Bytes of an emulator map's reasons: the longest of its table's reasons and the bad-cell texts (UTF-8, at most
+    REASON_WIDTH)."""
+    texts = [*table.reasons, *classify_codes(np.zeros(1), np.zeros(1), np.zeros(1))[1]]
+    return max(1, max(len(utf8_cut(t, REASON_WIDTH)) for t in texts))
+
+
+TEXT_CODEC = {"id": "zstd", "level": 1}
+"""Compressor of the verdict and reason bytes (Blosc's default byte shuffle, right for numbers, makes fixed-width
+text slower to compress and larger)."""
+
+
+def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width):
     """The empty store with every variable and attribute, built under a temporary name and renamed into place."""
     import dask.array as da
+    import numcodecs
     import xarray as xr
 
     from ..sweeps.store import atomic_write_text
     shape = depth.shape
     chunks = tuple(rows if d == space[0] else s for d, s in zip(dims, shape))
     coords = {d: ds[d] for d in dims if d in ds.coords}
-    v = {"verdict": (dims, da.full(shape, "", dtype="<U7", chunks=chunks),
+    utf8 = {"_Encoding": "utf-8"}                      # xarray decodes the bytes to text
+    v = {"verdict": (dims, da.full(shape, b"", dtype=VERDICT_DTYPE, chunks=chunks),
                      {"long_name": "machine verdict", "comment": "go | no-go | bad (input missing or out of range) | "
-                      "no-snow (under 1 cm) | failed (numerical failure; see reason)"}),
-         "reason": (dims, da.full(shape, "", dtype=f"<U{REASON_WIDTH}", chunks=chunks),
-                    {"long_name": "plain-language reason of the verdict"})}
+                      "no-snow (under 1 cm) | failed (numerical failure; see reason)", **utf8}),
+         "reason": (dims, da.full(shape, b"", dtype=f"S{width}", chunks=chunks),
+                    {"long_name": "plain-language reason of the verdict", **utf8})}
     for k in NUMBERS:
         v[k] = (dims, da.full(shape, np.nan, dtype="float64", chunks=chunks),
                 {"units": UNITS[k], "long_name": LONG_NAMES[k]})
+    if table_json is not None:
+        t = _table(table_json)
+        v["reason_node"] = (dims, da.full(shape, -1, dtype=np.int32, chunks=chunks),
+                            {"long_name": "the emulator table's node whose reason the cell carries",
+                             "comment": "index along table_node (its place: table_node_depth_m, table_node_density, "
+                             "table_node_liquid_water, table_node_slope_pct); -1: none (a bad or no-snow cell)"})
+        places = t.node_places()
+        coords.update({
+            "table_node_depth_m": ("table_node", places["depth"], {"units": "m", "long_name": "table node's depth"}),
+            "table_node_density": ("table_node", places["density"],
+                                   {"units": "kg m-3", "long_name": "table node's snow density"}),
+            "table_node_liquid_water": ("table_node", places["liquid_water"],
+                                        {"units": "1", "long_name": "table node's liquid water (volume fraction)"}),
+            "table_node_slope_pct": ("table_node", 100.0 * places["slope"],
+                                     {"units": "percent", "long_name": "table node's slope"})})
     grid_mapping = depth.attrs.get("grid_mapping")
     attrs = {"Conventions": "CF-1.10", "title": f"snowwheel trafficability map: {m.name}",
              "institution": "snowwheel", "source": f"snowwheel {__version__}",
@@ -388,12 +466,14 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
     out_ds = xr.Dataset(v, coords=coords, attrs=attrs)
     if grid_mapping and grid_mapping in ds.variables:
         out_ds[grid_mapping] = ds[grid_mapping]
-        for k in ("verdict", "reason", *NUMBERS):
+        for k in v:
             out_ds[k].attrs["grid_mapping"] = grid_mapping
     tmp = out.with_name(f".{out.name}.creating-{os.getpid()}")
     if tmp.exists():
         shutil.rmtree(tmp)
     enc = {k: {"chunks": chunks} for k in v}
+    for k in ("verdict", "reason"):
+        enc[k]["compressors"] = (numcodecs.get_codec(TEXT_CODEC),)
     out_ds.to_zarr(tmp, mode="w", compute=False, zarr_format=2, consolidated=True, encoding=enc)
     (tmp / META / "done").mkdir(parents=True)
     if table_json is not None:
@@ -403,43 +483,47 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
     os.replace(tmp, out)
 
 
-def _marker(out: Path, k: int) -> Path:
-    return out / META / "done" / f"c{k:08d}.json"
+class _Store:
+    """A map store's chunk files, written and checked as bytes (Zarr format 2: a chunk is one file per variable,
+    named by its chunk indices; the workers encode them, this process alone writes)."""
 
+    def __init__(self, out: Path, dims, row_dim: str, names):
+        self.out, self.axis, self.ndim = out, list(dims).index(row_dim), len(dims)
+        self.layout = {n: json.loads((out / n / ".zarray").read_text(encoding="utf-8")) for n in names}
 
-def _checksums(blk: dict) -> dict:
-    from ..sweeps.store import checksum
-    return {name: checksum(np.asarray(a)) for name, a in sorted(blk.items())}
+    def _file(self, n: str, a: int) -> Path:
+        rows = self.layout[n]["chunks"][self.axis]
+        return self.out / n / ".".join(str(a // rows) if i == self.axis else "0" for i in range(self.ndim))
 
+    def _marker(self, k: int) -> Path:
+        return self.out / META / "done" / f"c{k:08d}.json"
 
-def _write_chunk(out, k, a, b, row_dim, blk, dims):
-    import xarray as xr
+    def write(self, k: int, a: int, b: int, result) -> None:
+        """A chunk's files, each fsync'ed, then its done marker with their CRC-32 (sweeps.store's durable write)."""
+        from ..sweeps.store import atomic_write_text
+        files, checksums, counts = result
+        for n, data in files.items():
+            with open(self._file(n, a), "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+        atomic_write_text(self._marker(k), json.dumps({"chunk": k, "rows": [a, b], "counts": counts,
+                                                       "checksums": checksums}))
 
-    from ..sweeps.store import atomic_write_text, fsync_path  # the sweeps' durable write
-    xr.Dataset({n: (dims, arr) for n, arr in blk.items()}).to_zarr(out, region={row_dim: slice(a, b)}, zarr_format=2)
-    for n in blk:
-        for f in (out / n).iterdir():
-            fsync_path(f)
-    counts = {v: int((blk["verdict"] == v).sum()) for v in VERDICTS}
-    atomic_write_text(_marker(out, k), json.dumps({"chunk": k, "rows": [a, b], "counts": counts,
-                                                   "checksums": _checksums(blk)}))
-
-
-def _verified(out: Path, k: int, a: int, b: int, row_dim: str) -> bool:
-    """A chunk is done when its marker names it and its region, and its data read back match the checksums."""
-    import xarray as xr
-    try:
-        mk = json.loads(_marker(out, k).read_text(encoding="utf-8"))
-        if mk.get("chunk") != k or mk.get("rows") != [a, b]:
-            raise ValueError
-        ds = xr.open_zarr(out, consolidated=True).isel({row_dim: slice(a, b)})
-        blk = {n: ds[n].values for n in mk["checksums"]}
-        if _checksums(blk) != mk["checksums"]:
-            raise ValueError
-        return True
-    except (OSError, ValueError, KeyError, TypeError):
-        _marker(out, k).unlink(missing_ok=True)
-        return False
+    def verified(self, k: int, a: int, b: int) -> bool:
+        """A chunk is done when its marker names it and its region, and every variable's chunk file matches the
+        marker's CRC-32."""
+        marker = self._marker(k)
+        try:
+            mk = json.loads(marker.read_text(encoding="utf-8"))
+            if mk.get("chunk") != k or mk.get("rows") != [a, b] or set(mk["checksums"]) != set(self.layout):
+                raise ValueError
+            if any(zlib.crc32(self._file(n, a).read_bytes()) != c for n, c in mk["checksums"].items()):
+                raise ValueError
+            return True
+        except (OSError, ValueError, KeyError, TypeError):
+            marker.unlink(missing_ok=True)
+            return False
 
 
 def _finish(out: Path, dims, check, table_notes=()) -> dict:

@@ -126,11 +126,13 @@ class _SerialExecutor(cf.Executor):
 
 
 @contextlib.contextmanager
-def executor(*, workers: int | None, scheduler: str | None) -> Iterator[tuple[cf.Executor, str, int]]:
+def executor(*, workers: int | None, scheduler: str | None,
+             processes: int | None = None) -> Iterator[tuple[cf.Executor, str, int]]:
     """(executor, backend name, number of workers) for the requested backend.
 
     scheduler given -> that Dask cluster; workers >= 1 -> a local Dask cluster of that many worker
-    processes; workers == 0 -> in this process; workers None -> a process pool with one process per core.
+    processes; workers == 0 -> in this process; workers None -> a process pool of ``processes`` processes
+    (None: one per core).
     """
     if scheduler is not None:
         from distributed import Client
@@ -158,7 +160,7 @@ def executor(*, workers: int | None, scheduler: str | None) -> Iterator[tuple[cf
             client.close()
             cluster.close()
         return
-    n = os.cpu_count() or 1
+    n = processes or os.cpu_count() or 1
     pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
                                   initializer=_exit_with_parent, initargs=(os.getpid(),))
     try:

@@ -563,10 +563,11 @@ def chunk_counts(block: dict[str, np.ndarray]) -> dict[str, Any]:
 
 
 def to_netcdf(store: Path, out: Path) -> None:
-    """Convert a finished work store to NetCDF (temp file + rename), streaming chunk by chunk."""
+    """Convert a finished work store to NetCDF (temp file + rename), streaming chunk by chunk (byte strings as
+    stored, with their ``_Encoding``: text a map keeps as UTF-8 bytes becomes character arrays, not objects)."""
     import xarray as xr
 
-    ds = xr.open_zarr(str(store), consolidated=True)
+    ds = xr.open_zarr(str(store), consolidated=True, concat_characters=False)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp.nc")
     os.close(fd)
     try:
