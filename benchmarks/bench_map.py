@@ -3,6 +3,7 @@
     PYTHONPATH=src python benchmarks/bench_map.py                           # small: a few minutes on a quiet core
     PYTHONPATH=src python benchmarks/bench_map.py --lat 20 --lon 15 --days 31 --check 1000 --scaling --memory
     PYTHONPATH=src python benchmarks/bench_map.py --table T.json --season 40000 --season-days 150
+    PYTHONPATH=src python benchmarks/bench_map.py --lat 20 --lon 15 --days 31 --processes 2 --season 40000
 
 Prints: the emulator's table (model solves, seconds, where the model jumps), the map's rate with the emulator
 (cell-days per second, store writes included), the bare emulator's rate on 10^6 cell-days (the compiled lookup
@@ -11,12 +12,16 @@ differing verdicts), the full model's rate inside the map (cell-days per second;
 machine, whose slip walk and steepest-slope search solve every axle many times), with --scaling the full model on
 local Dask clusters of 1 and 2 workers, with --memory the peak memory of whole map runs at two grid sizes (each in
 its own process, emulator in that process), with --season a map of that many cells x --season-days with the
-emulator, and the season (400,000 cells x 150 days) extrapolated from the measured rates.
+emulator (the example grid tiled; its table reused), in one process and on a pool of --season-processes (default 2),
+and the season (400,000 cells x 150 days) extrapolated: that map's whole run on the pool scaled by cell-days, plus
+the table as built for the example grid (on --processes). --processes N runs the example map (table, chunks, check)
+on a local pool of N processes.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -57,18 +62,22 @@ def _tiled(src: Path, path: Path, fy: int, fx: int, days: int) -> Path:
 
 
 def _child(argv) -> None:
-    """--child NC OUT TABLE CHUNK: one emulator map in this process; prints its figures as JSON."""
-    nc, out, table, chunk = argv
+    """--child NC OUT TABLE CHUNK PROCESSES: one emulator map from this process (PROCESSES 0: in it, else on a local
+    pool of that many); prints its figures as JSON (CPU seconds of this process and of its pool's processes)."""
+    nc, out, table, chunk, procs = argv
     from snowwheel.maps import run_map
     t = time.perf_counter()
-    s = run_map(nc, out, machine="forwarder-8w", table=table, check_sample=0, chunk_cells=int(chunk))
+    s = run_map(nc, out, machine="forwarder-8w", table=table, check_sample=0, chunk_cells=int(chunk),
+                processes=int(procs) or None)
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     print(json.dumps({"cells": s.cells, "chunks_s": s.seconds["chunks"], "wall_s": time.perf_counter() - t,
-                      "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                      "peak_mib": me.ru_maxrss / 1024, "cpu_s": me.ru_utime + me.ru_stime,
+                      "pool_cpu_s": kids.ru_utime + kids.ru_stime}))
 
 
-def _in_child(nc, out, table, chunk) -> dict:
+def _in_child(nc, out, table, chunk, processes=0) -> dict:
     p = subprocess.run([sys.executable, "-W", "ignore", __file__, "--child", str(nc), str(out), str(table),
-                        str(chunk)], capture_output=True, text=True, check=True)
+                        str(chunk), str(processes)], capture_output=True, text=True, check=True)
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
@@ -86,6 +95,9 @@ def main(argv=None) -> None:
     ap.add_argument("--memory", action="store_true", help="peak memory of maps of 5x and 20x the grid's cells")
     ap.add_argument("--season", type=int, default=0, help="cells of an emulator map of --season-days days")
     ap.add_argument("--season-days", type=int, default=150)
+    ap.add_argument("--processes", type=int, default=0,
+                    help="the example map (its table, chunks and check) on a local pool of N processes (0: this one)")
+    ap.add_argument("--season-processes", type=int, default=2, help="processes of the --season map's pool")
     ap.add_argument("--table", type=Path, help="an emulator table to reuse (skips the build and the check)")
     ap.add_argument("--machine", default="forwarder-8w")
     ap.add_argument("--max-solves", type=int, default=3000, help="cap of the emulator's adaptive table")
@@ -100,25 +112,30 @@ def main(argv=None) -> None:
     m = resolve_machine(a.machine)
     tmp = Path(tempfile.mkdtemp(prefix="bench_map."))
     nc = _grid(tmp / "grid.nc", a.lat, a.lon, a.days)
+    load0 = os.getloadavg()[0]
     t = time.perf_counter()
     s = run_map(nc, tmp / "emu.zarr", machine=m, check_sample=0 if a.table else a.check,
-                chunk_cells=max(1, a.lat * a.lon // 4), max_solves=a.max_solves, table=a.table)
+                chunk_cells=max(1, a.lat * a.lon // 4), max_solves=a.max_solves, table=a.table,
+                processes=a.processes or None)
     wall = time.perf_counter() - t
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    where = f"{a.processes} processes" if a.processes else "one process"
     table_path = tmp / "emu.zarr" / "_snowwheel" / "emulator.json"
     table = Table.from_json(table_path.read_text())
     print(f"grid {a.lat} x {a.lon} cells x {a.days} days = {s.cells:,} cell-days; machine {m.name} "
           f"({len(m.axles)} axles)")
     print(f"emulator table: {table.solves} full-model solves in {s.seconds['table']:.1f} s"
-          f"{' (given)' if a.table else ''}; {len(table.density)} density x {len(table.liquid_water)} water x "
+          f"{' (given)' if a.table else f' on {where}'}; {len(table.density)} density x {len(table.liquid_water)} water x "
           f"{len(table.slope)} slope columns, {table.nodes()} nodes; {len(table.jumps)} depth interval(s) where the "
-          f"model jumps")
+          f"model jumps; this map's run: CPU {me.ru_utime + me.ru_stime:.0f} s here (imports included) + "
+          f"{kids.ru_utime + kids.ru_stime:.0f} s in the pool")
     for note in table.notes:
         print(f"  note: {note}")
     print(f"map with the emulator: chunks {s.seconds['chunks']:.2f} s = {s.cells / s.seconds['chunks']:,.0f} "
-          f"cell-days/s (one process, store writes included); whole run {wall:.1f} s")
+          f"cell-days/s ({where}, store writes included); whole run {wall:.1f} s")
     e = s.error_check
     if e:
-        print(f"error check on {e['sampled']} cells ({s.seconds['check']:.1f} s): verdict identical in "
+        print(f"error check on {e['sampled']} cells ({s.seconds['check']:.1f} s, {where}): verdict identical in "
               f"{100 * e['verdict_agreement']:.2f} % (differing share below {100 * e['disagreement_upper_95']:.2g} % "
               f"at 95 %), spare pull within {100 * e['max_spare_error_of_load']:.2f} % of the weight (median "
               f"{100 * e['median_spare_error_of_load']:.2f} %, {e['spare_compared']} compared, "
@@ -188,20 +205,40 @@ def main(argv=None) -> None:
             res = _in_child(big, tmp / f"big{f}.zarr", table_path, max(1, a.lat * a.lon // 4) * 4)
             print(f"  memory: {f} x the cells ({res['cells']:,} cell-days): peak {res['peak_mib']:.0f} MiB, "
                   f"{res['cells'] / res['chunks_s']:,.0f} cell-days/s with store writes")
-    if a.season:
-        fy = max(1, round((a.season / (a.lat * a.lon)) ** 0.5))
-        fx = max(1, round(a.season / (a.lat * a.lon * fy)))
-        big = _tiled(nc, tmp / "season.nc", fy, fx, a.season_days)
-        res = _in_child(big, tmp / "season.zarr", table_path, 20_000)
-        print(f"season map: {a.lat * a.lon * fy * fx:,} cells x {a.season_days} days = {res['cells']:,} cell-days in "
-              f"{res['wall_s']:.0f} s whole run ({res['cells'] / res['chunks_s']:,.0f} cell-days/s with store "
-              f"writes), peak {res['peak_mib']:.0f} MiB")
     season = 400_000 * 150
-    map_rate = res["cells"] / res["chunks_s"] if a.season else s.cells / s.seconds["chunks"]
-    print(f"season extrapolated (400,000 cells x 150 days = {season:.1e} cell-days): bare emulator "
-          f"{season / rate_emu / 60:.1f} min on one core; with store writes at the "
-          f"{'season' if a.season else 'small'} map's rate {season / map_rate / 60:.1f} min, plus the table; full "
-          f"model {season / (valid / tx) / 3600:,.0f} core-hours")
+    if a.season:
+        runs = []
+        for cells, procs in ((a.season, 0), (a.season // 4, a.season_processes), (a.season, a.season_processes)):
+            fy = max(1, round((cells / (a.lat * a.lon)) ** 0.5))
+            fx = max(1, round(cells / (a.lat * a.lon * fy)))
+            big = tmp / f"season{fy}x{fx}.nc"
+            if not big.exists():
+                _tiled(nc, big, fy, fx, a.season_days)
+            res = _in_child(big, tmp / f"season{fy}x{fx}-{procs}.zarr", table_path, 20_000, procs)
+            runs.append(res)
+            print(f"season map ({f'{procs} processes' if procs else 'one process'}): {a.lat * a.lon * fy * fx:,} "
+                  f"cells x {a.season_days} days = {res['cells']:,} cell-days in {res['wall_s']:.1f} s whole run "
+                  f"(given table: reading the grid for its ranges, the pool's start, the store, the chunks; chunks "
+                  f"{res['cells'] / res['chunks_s']:,.0f} cell-days/s with store writes), CPU {res['cpu_s']:.1f} s "
+                  f"here + {res['pool_cpu_s']:.1f} s in the pool, peak {res['peak_mib']:.0f} MiB")
+        small, large = runs[1], runs[2]
+        per = (large["wall_s"] - small["wall_s"]) / (large["cells"] - small["cells"])    # s per cell-day
+        fixed = max(0.0, large["wall_s"] - per * large["cells"])
+        map_s = fixed + per * season
+        table_s = 0.0 if a.table else s.seconds["table"]
+        print(f"season extrapolated (400,000 cells x 150 days = {season:.1e} cell-days) on {a.season_processes} "
+              f"processes: the map {map_s / 60:.1f} min (a straight line through the two whole runs on the pool: "
+              f"{fixed:.1f} s fixed + {1e9 * per:.0f} ns per cell-day = {1 / per:,.0f} cell-days/s) + the table "
+              + (f"{table_s / 60:.1f} min (measured: the example grid's table on {where})" if not a.table else
+                 "(given: not measured here)")
+              + f" = {(map_s + table_s) / 60:.1f} min (target 10 min on 2 cores); load average "
+              f"{load0:.1f} at the start, {os.getloadavg()[0]:.1f} now (the cores are shared)")
+    else:
+        map_rate = s.cells / s.seconds["chunks"]
+        print(f"season at the small map's rate: bare emulator {season / rate_emu / 60:.1f} min on one core; with "
+              f"store writes {season / map_rate / 60:.1f} min, plus the table")
+    if valid:
+        print(f"season with the full model: {season / (valid / tx) / 3600:,.0f} core-hours")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak memory of this process: {peak:.0f} MiB")
 
