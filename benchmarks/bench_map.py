@@ -125,7 +125,8 @@ def main(argv=None) -> None:
     print(f"grid {a.lat} x {a.lon} cells x {a.days} days = {s.cells:,} cell-days; machine {m.name} "
           f"({len(m.axles)} axles)")
     print(f"emulator table: {table.solves} full-model solves in {s.seconds['table']:.1f} s"
-          f"{' (given)' if a.table else f' on {where}'}; {len(table.density)} density x {len(table.liquid_water)} water x "
+          f"{' (given)' if a.table else f' on {where}'}; {len(table.density)} density x "
+          f"{len(table.liquid_water)} water x "
           f"{len(table.slope)} slope columns, {table.nodes()} nodes; {len(table.jumps)} depth interval(s) where the "
           f"model jumps; this map's run: CPU {me.ru_utime + me.ru_stime:.0f} s here (imports included) + "
           f"{kids.ru_utime + kids.ru_stime:.0f} s in the pool")
@@ -223,16 +224,24 @@ def main(argv=None) -> None:
                   f"here + {res['pool_cpu_s']:.1f} s in the pool, peak {res['peak_mib']:.0f} MiB")
         small, large = runs[1], runs[2]
         per = (large["wall_s"] - small["wall_s"]) / (large["cells"] - small["cells"])    # s per cell-day
+        how = "a straight line through the two whole runs on the pool"
+        if per <= 0:          # too small or too noisy a map to resolve the rate
+            per, how = large["wall_s"] / large["cells"], "the larger whole run scaled (no slope resolved)"
         fixed = max(0.0, large["wall_s"] - per * large["cells"])
         map_s = fixed + per * season
         table_s = 0.0 if a.table else s.seconds["table"]
         print(f"season extrapolated (400,000 cells x 150 days = {season:.1e} cell-days) on {a.season_processes} "
-              f"processes: the map {map_s / 60:.1f} min (a straight line through the two whole runs on the pool: "
+              f"processes: the map {map_s / 60:.1f} min ({how}: "
               f"{fixed:.1f} s fixed + {1e9 * per:.0f} ns per cell-day = {1 / per:,.0f} cell-days/s) + the table "
               + (f"{table_s / 60:.1f} min (measured: the example grid's table on {where})" if not a.table else
                  "(given: not measured here)")
               + f" = {(map_s + table_s) / 60:.1f} min (target 10 min on 2 cores); load average "
               f"{load0:.1f} at the start, {os.getloadavg()[0]:.1f} now (the cores are shared)")
+        one = season * runs[0]["wall_s"] / runs[0]["cells"]
+        cpu = [r["cpu_s"] + r["pool_cpu_s"] for r in runs]
+        print(f"  the same map in one process: {one / 60:.1f} min (its whole run scaled by cell-days); CPU of the "
+              f"pool's map {1e9 * (cpu[2] - cpu[1]) / (large['cells'] - small['cells']):.0f} ns per cell-day (the "
+              f"two runs' difference), of one process {1e9 * cpu[0] / runs[0]['cells']:.0f} ns (start-up included)")
     else:
         map_rate = s.cells / s.seconds["chunks"]
         print(f"season at the small map's rate: bare emulator {season / rate_emu / 60:.1f} min on one core; with "

@@ -411,3 +411,16 @@ def test_a_process_pool_gives_the_same_map(example_nc, tmp_path):
         np.testing.assert_array_equal(a[v].values, b[v].values)
     with pytest.raises(InputError):
         run_map(example_nc, tmp_path / "x.zarr", machine="forwarder-8w", model=SYN, processes=2, workers=1)
+
+
+def test_a_store_of_the_older_format_is_not_resumed(example_nc, tmp_path):
+    """A store whose verdict is kept as fixed-width unicode (the format before the UTF-8 bytes) is refused by
+    --resume in one line that says --overwrite."""
+    from snowwheel.errors import InputError
+    out = tmp_path / "m.zarr"
+    run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=10, check_sample=0)
+    meta = out / "verdict" / ".zarray"
+    meta.write_text(meta.read_text().replace('"|S7"', '"<U7"'))
+    with pytest.raises(InputError) as e:
+        run_map(example_nc, out, machine="forwarder-8w", model=SYN, chunk_cells=10, check_sample=0, resume=True)
+    assert "--overwrite" in str(e.value) and "\n" not in str(e.value)

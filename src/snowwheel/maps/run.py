@@ -489,7 +489,13 @@ class _Store:
 
     def __init__(self, out: Path, dims, row_dim: str, names):
         self.out, self.axis, self.ndim = out, list(dims).index(row_dim), len(dims)
-        self.layout = {n: json.loads((out / n / ".zarray").read_text(encoding="utf-8")) for n in names}
+        try:
+            self.layout = {n: json.loads((out / n / ".zarray").read_text(encoding="utf-8")) for n in names}
+            if self.layout["verdict"]["dtype"] != "|" + VERDICT_DTYPE:
+                raise ValueError
+        except (OSError, ValueError, KeyError):
+            raise InputError("output", str(out), "a map store of today's format to --resume (this one is older: "
+                             "--overwrite)") from None
 
     def _file(self, n: str, a: int) -> Path:
         rows = self.layout[n]["chunks"][self.axis]
