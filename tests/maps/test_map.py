@@ -397,9 +397,10 @@ def test_a_damaged_chunk_file_fails_its_checksum_and_is_recomputed(example_nc, t
     np.testing.assert_array_equal(xr.open_zarr(out).reason.values, before)
 
 
-def test_a_process_pool_gives_the_same_map(example_nc, tmp_path):
+def test_a_process_pool_gives_the_same_map(example_nc, tmp_path, capsys):
     """processes=2: the table, the chunks (their inputs read by the workers) and the check on a local pool of two
-    processes give the map of this process, value for value; processes with workers is refused."""
+    processes give the map of this process, value for value; processes with workers, or --processes 0, is refused
+    (one line, exit code 2)."""
     from snowwheel.errors import InputError
     one = run_map(example_nc, tmp_path / "one.zarr", machine="forwarder-8w", model=SYN, chunk_cells=10,
                   check_sample=20)
@@ -411,6 +412,10 @@ def test_a_process_pool_gives_the_same_map(example_nc, tmp_path):
         np.testing.assert_array_equal(a[v].values, b[v].values)
     with pytest.raises(InputError):
         run_map(example_nc, tmp_path / "x.zarr", machine="forwarder-8w", model=SYN, processes=2, workers=1)
+    assert cli(["map", str(example_nc), "--machine", "forwarder-8w", "-o", str(tmp_path / "y.zarr"), "--model", SYN,
+                "--processes", "0"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "processes = 0 is invalid" in err
 
 
 def test_a_store_of_the_older_format_is_not_resumed(example_nc, tmp_path):

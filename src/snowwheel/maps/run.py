@@ -169,11 +169,11 @@ def _task(args):
     blk = compute_block(depth, density, water, slope, machine=machine, model=model, table_json=table_json,
                         passes=passes, width=width)
     counts = {v: int((blk["verdict"] == v.encode()).sum()) for v in VERDICTS}
-    files = {n: chunk_bytes(blk[n], layout[n]) for n in sorted(layout)}
+    files = {n: _chunk_bytes(blk[n], layout[n]) for n in sorted(layout)}
     return files, {n: zlib.crc32(f) for n, f in files.items()}, counts
 
 
-def chunk_bytes(a: np.ndarray, meta: dict) -> bytes:
+def _chunk_bytes(a: np.ndarray, meta: dict) -> bytes:
     """One Zarr format-2 chunk file of ``a`` (a chunk's data, shorter than the chunk at the array's end): the data in
     the array's dtype and C order at the full chunk shape, padded with the fill value, through the compressor."""
     import numcodecs
