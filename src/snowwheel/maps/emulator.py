@@ -56,12 +56,41 @@ def regime_of(out: dict) -> int:
     return 1 if math.isfinite(out["spare_drawbar_pull_N"]) else 2
 
 
-def segments(depths: np.ndarray, regimes: np.ndarray):
-    """[(regime, first node, end node (exclusive), lo, hi)] of one column: runs of one regime; ends between runs at
-    the midpoint of the two nodes around the change (bisected to BOUNDARY_TOL)."""
+SIGNED = (NUMBERS.index("spare_drawbar_pull_N"), NUMBERS.index("clearance_margin_m"))
+"""The numbers whose sign decides go / no-go (docs/machines.md, The verdict): a change between go and no-go with
+numbers is where one of them crosses zero."""
+
+
+def _change_depth(a: float, b: float, va, vb) -> float:
+    """Where the regime changes between nodes a < b (bisected to BOUNDARY_TOL): between go and no-go with numbers,
+    the zero of the spare pull or the clearance margin (the one that changes sign; of two, the one nearer the go
+    side), linear between the nodes; else (no numbers on one side) the midpoint."""
+    if va is None or vb is None:
+        return 0.5 * (a + b)
+    best = None
+    for j in SIGNED:
+        fa, fb = va[j], vb[j]
+        if math.isfinite(fa) and math.isfinite(fb) and (fa >= 0.0) != (fb >= 0.0) and fa != fb:
+            x = a + (b - a) * fa / (fa - fb)
+            go_a = fa >= 0.0
+            if best is None or (x < best if go_a else x > best):
+                best = x
+    return 0.5 * (a + b) if best is None else min(max(best, a), b)
+
+
+def segments(depths: np.ndarray, regimes: np.ndarray, values: np.ndarray | None = None):
+    """[(regime, first node, end node (exclusive), lo, hi)] of one column: runs of one regime; ends between runs
+    where the regime changes (_change_depth with the column's NUMBERS ``values``; without them the midpoint of the
+    two nodes around the change, bisected to BOUNDARY_TOL)."""
     cut = np.flatnonzero(np.diff(regimes) != 0) + 1
     starts, ends = np.r_[0, cut], np.r_[cut, depths.size]
-    mids = 0.5 * (depths[cut - 1] + depths[cut])
+    if values is None:
+        mids = 0.5 * (depths[cut - 1] + depths[cut])
+    else:
+        numeric = {0, 1}
+        mids = np.array([_change_depth(float(depths[c - 1]), float(depths[c]),
+                                       values[c - 1] if {int(regimes[c - 1]), int(regimes[c])} <= numeric else None,
+                                       values[c]) for c in cut], dtype=float)
     los, his = np.r_[depths[0], mids], np.r_[mids, depths[-1]]
     return [(int(regimes[a]), int(a), int(b), float(lo), float(hi)) for a, b, lo, hi in zip(starts, ends, los, his)]
 
@@ -236,7 +265,7 @@ def aligned(segs, master, pos):
 def _arrays(rn, wn, sn, columns):
     nw, ns = len(wn), len(sn)
     keys = [(a, b, c) for a in range(len(rn)) for b in range(nw) for c in range(ns)]
-    segs = {k: segments(columns[k]["depth"], columns[k]["regime"]) for k in keys}
+    segs = {k: segments(columns[k]["depth"], columns[k]["regime"], columns[k]["values"]) for k in keys}
     seqs = {k: tuple(x[0] for x in v) for k, v in segs.items()}
     master = _master(list(seqs.values()))
     full = [[x[3] for x in segs[k]] for k in keys if seqs[k] == master]
@@ -485,7 +514,7 @@ def _pair_error(bl: _Builder, axes, ax, a, m, b) -> float:
         i = AXES.index(ax)
         ka, kb = km[:i] + (a,) + km[i + 1:], km[:i] + (b,) + km[i + 1:]
         ca, cb, cm = (_column_arrays(bl.cols[k], reasons) for k in (ka, kb, km))
-        sa, sb, sm = (segments(c["depth"], c["regime"]) for c in (ca, cb, cm))
+        sa, sb, sm = (segments(c["depth"], c["regime"], c["values"]) for c in (ca, cb, cm))
         qs = [tuple(x[0] for x in q) for q in (sa, sb, sm)]
         master = _master(qs)
         full = [[x[3] for x in q] for q, t in zip((sa, sb, sm), qs) if t == master]
