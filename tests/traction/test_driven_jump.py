@@ -28,7 +28,9 @@ def case():
 
 
 def _fz_minus_w(snow, tyre, load, depth, slip, z):
-    ps = prepare(snow, tyre, load, None, SnowState(depth=depth), "none", SolverOptions(), slip)[0]
+    """F_z - W at sinkage z by the force kernel (virgin snow of ``depth``, or a SnowState), N."""
+    state = depth if isinstance(depth, SnowState) else SnowState(depth=depth)
+    ps = prepare(snow, tyre, load, None, state, "none", SolverOptions(), slip)[0]
     out = np.zeros(Lay.N_OUT)
     return Cp.load_residual(z, slip, ps.prm, ps.table, ps.rule.x, ps.rule.w, ps.rule.q, out)
 
@@ -86,3 +88,35 @@ def test_the_machine_spare_pull_is_smooth_where_the_front_wheel_nears_the_ground
     m = case[0]
     spares = [drive(m, snow=snow175, depth=d).spare_drawbar_pull for d in (0.476, 0.478, 0.480, 0.482, 0.484)]
     assert max(spares) - min(spares) < 0.01 * m.weight      # 56.3 to 55.9 kN measured
+
+
+def _grid_cases():
+    """The forwarder's front tyre in virgin snow and its second axle in the front one's rut, over the densities
+    and depths of the example map grid, at six slips."""
+    m = resolve_machine("forwarder-8w")
+    t0, w0 = resolve_tyre(m.tyre_spec(0)), m.wheel_load(0)
+    out = []
+    for rho in (175.0, 197.0, 250.0, 320.0):
+        snow = estimate_snow(density=rho, liquid_water=0.0, grain_type="RG", warn=False, name=f"cell {rho:g}")
+        for depth in (0.15, 0.34, 0.48, 0.6, 0.9):
+            out.append((snow, t0, w0, SnowState(depth=depth)))
+            first = solve_driven(snow=snow, tyre=t0, load=w0, state=SnowState(depth=depth), slip=0.05)
+            if first.regime != "immobilized":
+                out.append((snow, t0, w0, first.next_state()))
+    return out
+
+
+def test_every_ground_answer_holds_against_all_near_top_sinkages():
+    """The fast exit of _below_deepest (theta_tau and theta_cs the same at 36 % and 100 % of the deepest sinkage:
+    one window, F_z rising with z) against the full check: wherever the wheel is put on the ground, none of
+    the eight TOP sinkages carries the load (F_z evaluated directly)."""
+    grounds = 0
+    for snow, tyre, load, state in _grid_cases():
+        for slip in (-0.05, 0.02, 0.05, 0.1, 0.3, 0.6):
+            r = solve_driven(snow=snow, tyre=tyre, load=load, state=state, slip=slip)
+            if r.regime != "ground":
+                continue
+            grounds += 1
+            for z in r.sinkage * Cp.TOP:
+                assert _fz_minus_w(snow, tyre, load, state, slip, z) < 0.0, (snow.name, state, slip, z)
+    assert grounds >= 20

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import O_FY, O_FZ, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD, P_SCOP
+from ..forces.layout import O_FY, O_FZ, O_THCS, O_THTAU, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD, P_SCOP
 from ..forces.resultants import evaluate
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
@@ -28,6 +28,10 @@ TOP = 1.0 - np.array([0.64, 0.32, 0.16, 0.08, 0.04, 0.02, 0.01, 0.005])
 """Shares of the deepest sinkage checked, shallowest first, before a wheel that the deepest sinkage does not
 carry is put on the ground: F_z(z) can fall across W near the ground (theta_tau jumping to a shear-failure
 window further forward, docs/model.md E3), and the wheel stops where the snow first carries it."""
+SAME_ANGLE = 0.05
+"""rad: where theta_tau and theta_cs at the shallowest TOP sinkage are within this of their values at the deepest,
+no window changes between them; F_z rises with z inside a window, so it stays below W there, and the other TOP
+sinkages are not needed (tests/traction/test_driven_jump.py checks the ground answers against all of them)."""
 MAX_BRENT = 200
 BRENT_XTOL = 1e-15       # the cold root to the last bits (as scipy.optimize.brentq with xtol = rtol = 1e-15)
 WARM_STEPS = 10          # secant steps of the warm start before it falls back to the scan
@@ -109,6 +113,9 @@ def _below_deepest(f_deep, zmax, slip, prm, table, gx, gw, gq, out, info):
         info[1] += 1
         if math.isfinite(f) and f >= 0.0:
             return -1, z, f
+        if j == 0 and abs(out[O_THTAU] - deep[O_THTAU]) <= SAME_ANGLE and \
+                abs(out[O_THCS] - deep[O_THCS]) <= SAME_ANGLE:
+            break  # one window from TOP[0] z_max to z_max: F_z < W all the way
     out[:] = deep
     return _short_at_deepest(f_deep, zmax, prm[P_LOAD], prm[P_DEPTH], prm, info), 0.0, 0.0
 
