@@ -2,7 +2,7 @@
 
 The reference below is traction.driven._solve_at_slip as it was before the compiled path (commit 431889c),
 with the near-top check added since (a wheel the deepest sinkage does not carry goes to the ground only where
-none of the TOP sinkages carries it):
+none of the sinkages traction.compiled.top_sinkages checks carries it):
 the same scan of F_z - W on 16 log-spaced sinkages, refined by scipy.optimize.brentq, each force a Python
 call into the force kernel. Both must give the same regime and the same sinkage to the solver tolerance.
 """
@@ -29,7 +29,7 @@ def reference(ps, tyre, load, state, slip, options):
     f_max = ps.forces(zmax, slip)[Lay.O_FZ] - load
     if f_max < 0.0:
         # since the driven wheel's E3 reading: the shallowest of the near-top sinkages that carries the load
-        carried = [z for z in zmax * Cp.TOP if ps.forces(z, slip)[Lay.O_FZ] - load >= 0.0]
+        carried = [z for z in Cp.top_sinkages(zmax) if ps.forces(z, slip)[Lay.O_FZ] - load >= 0.0]
         if not carried:
             return ("immobilized", zmax) if state.depth > tyre.deflected_radius else ("ground", zmax)
         zmax, f_max = carried[0], ps.forces(carried[0], slip)[Lay.O_FZ] - load

@@ -107,9 +107,9 @@ def _grid_cases():
 
 
 def test_every_ground_answer_holds_against_all_near_top_sinkages():
-    """The fast exit of _below_deepest (theta_tau and theta_cs the same at 36 % and 100 % of the deepest sinkage:
-    one window, F_z rising with z) against the full check: wherever the wheel is put on the ground, none of
-    the eight TOP sinkages carries the load (F_z evaluated directly)."""
+    """The fast exit of _below_deepest (theta_tau and theta_cs the same at the highest check and at the deepest
+    sinkage: one window, F_z rising with z) against the full check: wherever the wheel is put on the ground, none
+    of the sinkages top_sinkages lists carries the load (F_z evaluated directly)."""
     grounds = 0
     for snow, tyre, load, state in _grid_cases():
         for slip in (-0.05, 0.02, 0.05, 0.1, 0.3, 0.6):
@@ -117,6 +117,6 @@ def test_every_ground_answer_holds_against_all_near_top_sinkages():
             if r.regime != "ground":
                 continue
             grounds += 1
-            for z in r.sinkage * Cp.TOP:
+            for z in Cp.top_sinkages(r.sinkage):
                 assert _fz_minus_w(snow, tyre, load, state, slip, z) < 0.0, (snow.name, state, slip, z)
     assert grounds >= 20

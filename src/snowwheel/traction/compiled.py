@@ -24,20 +24,29 @@ from .ground import ground_pull
 SCAN_POINTS = 16         # log-spaced sinkages from SCAN_LOW z_max to z_max where F_z = W is first bracketed
 SCAN_LOW = 1e-3
 SCAN = np.geomspace(SCAN_LOW, 1.0, SCAN_POINTS)
-TOP = 1.0 - np.array([0.64, 0.32, 0.16, 0.08, 0.04, 0.02, 0.01, 0.005])
-"""Shares of the deepest sinkage checked, shallowest first, before a wheel that the deepest sinkage does not
-carry is put on the ground: F_z(z) can fall across W near the ground (theta_tau jumping to a shear-failure
-window further forward, docs/model.md E3), and the wheel stops where the snow first carries it."""
+TOP_HEIGHTS = np.array([0.256, 0.128, 0.064, 0.032, 0.016, 0.008, 0.004, 0.002])
+"""Heights above the deepest sinkage, m, checked (the highest first, those above TOP_SPAN of it left out) before a
+wheel that the deepest sinkage does not carry is put on the ground: F_z(z) can fall across W within millimetres of
+the ground (theta_tau jumping to a shear-failure window further forward as the snow left under the wheel thins,
+docs/model.md E3), and the wheel stops where the snow first carries it."""
+TOP_SPAN = 0.64
+"""Heights above this share of the deepest sinkage are not checked (no check shallower than 36 % of it)."""
 SAME_ANGLE = 0.05
-"""rad: where theta_tau and theta_cs at the shallowest TOP sinkage are within this of their values at the deepest,
-no window changes between them; F_z rises with z inside a window, so it stays below W there, and the other TOP
-sinkages are not needed (tests/traction/test_driven_jump.py checks the ground answers against all of them)."""
+"""rad: where theta_tau and theta_cs at the shallowest checked sinkage are within this of their values at the deepest,
+no window changes between them; F_z rises with z inside a window, so it stays below W there, and the other checks
+are not needed (tests/traction/test_driven_jump.py checks the ground answers against all of them)."""
+
 MAX_BRENT = 200
 BRENT_XTOL = 1e-15       # the cold root to the last bits (as scipy.optimize.brentq with xtol = rtol = 1e-15)
 WARM_STEPS = 10          # secant steps of the warm start before it falls back to the scan
 WARM_POWER = 2.0         # F_z ~ z^p for the warm start's first step where no local power is known
 POWER_MIN = 0.2
 POWER_MAX = 20.0
+
+
+def top_sinkages(zmax: float) -> np.ndarray:
+    """The sinkages _below_deepest checks below a deepest sinkage zmax, m (shallowest first)."""
+    return zmax - TOP_HEIGHTS[TOP_HEIGHTS <= TOP_SPAN * zmax]
 
 # status of driven_at_slip (traction.driven maps each to its regime or error)
 SNOW = 0             # the snow carries the load at info[0]
@@ -104,18 +113,23 @@ def _root(lo, hi, flo, fhi, ftol, slip, prm, table, gx, gw, gq, out, info):
 @kernel
 def _below_deepest(f_deep, zmax, slip, prm, table, gx, gw, gq, out, info):
     """Where F_z - W = f_deep < 0 at the deepest sinkage zmax (``out`` there): (-1, z, F_z - W) at the shallowest
-    of the TOP sinkages where the snow carries the load (the caller scans below it), else (GROUND or IMMOBILIZED,
+    of the checked sinkages (top_sinkages) where the snow carries the load (the caller scans below it), else (GROUND or IMMOBILIZED,
     0, 0) with ``out`` back at zmax."""
     deep = out.copy()
-    for j in range(TOP.size):
-        z = zmax * TOP[j]
+    first = True
+    for j in range(TOP_HEIGHTS.size):
+        h = TOP_HEIGHTS[j]
+        if h > TOP_SPAN * zmax:
+            continue
+        z = zmax - h
         f = load_residual(z, slip, prm, table, gx, gw, gq, out)
         info[1] += 1
         if math.isfinite(f) and f >= 0.0:
             return -1, z, f
-        if j == 0 and abs(out[O_THTAU] - deep[O_THTAU]) <= SAME_ANGLE and \
+        if first and abs(out[O_THTAU] - deep[O_THTAU]) <= SAME_ANGLE and \
                 abs(out[O_THCS] - deep[O_THCS]) <= SAME_ANGLE:
-            break  # one window from TOP[0] z_max to z_max: F_z < W all the way
+            break  # one window from the highest check to z_max: F_z < W all the way
+        first = False
     out[:] = deep
     return _short_at_deepest(f_deep, zmax, prm[P_LOAD], prm[P_DEPTH], prm, info), 0.0, 0.0
 
@@ -133,7 +147,7 @@ def _short_at_deepest(f, zmax, load, depth, prm, info):
 
 @kernel
 def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
-    """traction.driven's algorithm: F_z - W at the deepest sinkage; where negative, at the TOP sinkages (ground or
+    """traction.driven's algorithm: F_z - W at the deepest sinkage; where negative, at the top_sinkages (ground or
     immobilized where none carries the load, else the scan below the shallowest that does); then on SCAN
     sinkages up to it, the first sign change refined by Brent."""
     load = prm[P_LOAD]
@@ -239,7 +253,7 @@ def driven_at_slip(prm, table, gx, gw, gq, slip, rtol, ftol, guess, out, info):
 @kernel
 def _warm(slip, prm, table, gx, gw, gq, rtol, ftol, guess, power, out, info):
     """Warm start: power-law secant steps in log z from guess z_max, kept inside the bracket seen; -1 where it
-    does not settle within WARM_STEPS, or where the deepest sinkage falls short and a TOP sinkage carries the
+    does not settle within WARM_STEPS, or where the deepest sinkage falls short and a checked sinkage carries the
     load (the caller scans)."""
     load = prm[P_LOAD]
     zmax = Eq.max_sinkage(prm)
