@@ -10,7 +10,7 @@ import xarray as xr
 
 from snowwheel.errors import InputError
 from snowwheel.maps import run_map, snow_inputs
-from snowwheel.maps.cells import CellInput, classify_input, machine_cell
+from snowwheel.maps.cells import NUMBERS, CellInput, cell_layers, classify_input, machine_cell
 from snowwheel.maps.synthetic import WEIGHT, cell as synthetic_cell
 from snowwheel.maps.variables import read_mapping, snow_layers
 
@@ -108,7 +108,9 @@ def test_exact_runs_the_layers_and_the_check_measures_the_emulator_against_them(
                                                                         ["spare_drawbar_pull_N"], rel=1e-12)
     assert list(ex.verdict.values[0, :, 1]) == ["no-snow", "go", "bad"]
     assert json.loads(ex.attrs["input_variables"])["layers_method"].startswith("--exact: the full model on each")
-    em = run_map(grid, tmp_path / "em.zarr", machine="forwarder-8w", model=top_layer_cell, check_sample=100)
+    em = run_map(grid, tmp_path / "em.zarr", machine="forwarder-8w", model=top_layer_cell, check_sample=100,
+                 layers_method="bulk")
+    assert em.layers_method == "bulk" and em.layer_cells == {"emulated": 6, "exact": 0}
     chk = em.error_check
     # the check draws its cells with replacement from the 12 cell-days: some of the 6 valid ones, each once
     assert 3 <= chk["sampled"] <= 6 and chk["spare_compared"] == chk["sampled"] and chk["verdict_agreement"] == 1.0
@@ -116,6 +118,94 @@ def test_exact_runs_the_layers_and_the_check_measures_the_emulator_against_them(
     store = xr.open_zarr(tmp_path / "em.zarr")
     assert "error check measures it against the full model on the cells' layered snowpacks" in \
         json.loads(store.attrs["input_variables"])["layers_method"]
+    assert chk["exact_in_sample"] == 0 and (store.reason_node.values[store.verdict.values == "go"] >= 0).all()
+    assert json.loads(store.attrs["layers_routing"]) == {
+        "method": "bulk", "density_tolerance_of_bulk": None, "liquid_water_tolerance": None,
+        "emulated_cell_days": 6, "exact_cell_days": 0}
+
+
+def mixed_grid(path):
+    """2 days x 3 layers x 2 x 2 cells of 0.1 m layers (cell (0, 1): 0.1 m over 0.2 m, no third layer), density
+    +20 kg/m3 on day 2: (0, 0) 250 / 260 / 270 kg/m3, dry (every layer within 3.9 % of its bulk 260: emulated);
+    (0, 1) 150 over 350 kg/m3, dry (bulk 283.3: the top 47 % below it, solved); (1, 0) 300 kg/m3 throughout, the
+    bottom layer moist (1.5 % against the bulk's 0.5 %: solved); (1, 1) 290 / 300 / 310 kg/m3, all moist (within
+    3.4 % and 0 % by volume: emulated)."""
+    dz = np.array([[[0.1, 0.1], [0.1, 0.1]], [[0.1, 0.2], [0.1, 0.1]], [[0.1, np.nan], [0.1, 0.1]]])
+    rho = np.array([[[250.0, 150.0], [300.0, 290.0]], [[260.0, 350.0], [300.0, 300.0]],
+                    [[270.0, np.nan], [300.0, 310.0]]])
+    tsn = np.array([[[265.0, 265.0], [265.0, 273.15]], [[265.0, 265.0], [265.0, 273.15]],
+                    [[265.0, np.nan], [273.15, 273.15]]])
+    dims = ("time", "snow_layer", "y", "x")
+    ds = xr.Dataset({"SNOWDZ": (dims, np.stack([dz, dz]), {"units": "m"}),
+                     "SNOWRHO": (dims, np.stack([rho, rho + 20.0]), {"units": "kg m-3"}),
+                     "SNOWTEMP": (dims, np.stack([tsn, tsn]), {"units": "K"})},
+                    coords={"time": np.array(["2024-01-01", "2024-01-02"], dtype="datetime64[ns]"),
+                            "y": [0.0, 1000.0], "x": [0.0, 1000.0]})
+    ds.to_netcdf(path)
+    return path
+
+
+def test_hybrid_emulates_the_cells_near_their_bulk_and_solves_the_others(tmp_path):
+    """The default with the emulator: (0, 0) and (1, 1) emulated on their bulk (the synthetic spare pull is linear
+    in depth and density, so the table gives the bulk cell's value: at (0, 0) day 1, depth 0.3 m, 260 kg/m3, dry:
+    2e5 x (0.6 + 0.0005 x 10 - 0.3) + 2,600 = 63,600 N), (0, 1) and (1, 0) solved by the layered stand-in exactly
+    (its answer, bit for bit); the error check counts the solved cells of its sample as agreeing and compares the
+    emulated ones, each 10 kg/m3 above its top layer: 110 x 10 N = 1,100 N, 0.467 % of the weight."""
+    grid = mixed_grid(tmp_path / "mixed.nc")
+    s = run_map(grid, tmp_path / "h.zarr", machine="forwarder-8w", model=top_layer_cell, check_sample=100)
+    assert s.layers_method == "hybrid" and s.layer_cells == {"emulated": 4, "exact": 4}
+    assert s.counts["go"] == 8
+    ds = xr.open_zarr(s.output)
+    depth, rho, lw, _ = snow_inputs(xr.open_dataset(grid))
+    lay = snow_layers(xr.open_dataset(grid))
+    layers = np.stack([lay.thickness.values, lay.density.values, lay.liquid_water.values], -1)
+    for t in (0, 1):
+        for y, x in ((0, 1), (1, 0)):
+            c = CellInput(depth=float(depth[t, y, x]), density=float(rho[t, y, x]), liquid_water=float(lw[t, y, x]),
+                          layers=cell_layers(layers[t, y, x]))
+            want = top_layer_cell(None, c)
+            assert ds.verdict.values[t, y, x] == want["verdict"] and ds.reason.values[t, y, x] == want["reason"]
+            for k in NUMBERS:
+                assert float(ds[k][t, y, x]) == want[k], (t, y, x, k)
+            assert int(ds.reason_node[t, y, x]) == -1
+        for y, x in ((0, 0), (1, 1)):
+            bulk = synthetic_cell(None, CellInput(depth=float(depth[t, y, x]), density=float(rho[t, y, x]),
+                                                  liquid_water=float(lw[t, y, x])))
+            assert float(ds.spare_drawbar_pull_N[t, y, x]) == pytest.approx(bulk["spare_drawbar_pull_N"], rel=1e-9)
+            assert int(ds.reason_node[t, y, x]) >= 0
+    assert float(ds.spare_drawbar_pull_N[0, 0, 0]) == pytest.approx(63600.0, rel=1e-9)
+    assert float(lw[0, 1, 0]) == pytest.approx(0.005, rel=1e-12)
+    chk = s.error_check
+    assert chk["exact_in_sample"] >= 1 and chk["spare_compared"] >= 1
+    assert chk["exact_in_sample"] + chk["spare_compared"] == chk["sampled"] and chk["verdict_agreement"] == 1.0
+    assert chk["median_spare_error_of_load"] == pytest.approx(1100.0 / WEIGHT, rel=1e-6)
+    assert chk["max_spare_error_of_load"] == pytest.approx(1100.0 / WEIGHT, rel=1e-6)
+    assert json.loads(ds.attrs["layers_routing"]) == {
+        "method": "hybrid", "density_tolerance_of_bulk": 0.1, "liquid_water_tolerance": 0.005,
+        "emulated_cell_days": 4, "exact_cell_days": 4}
+    assert json.loads(ds.attrs["input_variables"])["layers_method"].startswith(
+        "hybrid (the emulator's default): a cell whose every layer's density is within 10% of its bulk density and "
+        "liquid water within 0.5 % by volume")
+    assert ds.attrs["method"].endswith("the full model on the layered cells not near their bulk (layers_routing)")
+    ex = run_map(grid, tmp_path / "x.zarr", machine="forwarder-8w", model=top_layer_cell, exact=True, workers=0)
+    assert ex.layers_method == "exact" and ex.layer_cells == {"emulated": 0, "exact": 8}
+    np.testing.assert_array_equal(xr.open_zarr(ex.output).rut_depth_m.values[:, [0, 1], [1, 0]],
+                                  ds.rut_depth_m.values[:, [0, 1], [1, 0]])
+
+
+def test_nonsense_layer_methods_are_one_line(tmp_path, example_nc):
+    grid = mixed_grid(tmp_path / "mixed.nc")
+    for kw, allowed in (({"exact": True, "layers_method": "bulk"}, "exact (or none) with --exact"),
+                        ({"layers_method": "exact"}, "hybrid or bulk with the emulator (every cell exact: --exact)"),
+                        ({"layers_method": "sideways"}, "hybrid, bulk or exact")):
+        with pytest.raises(InputError) as e:
+            run_map(grid, tmp_path / "n.zarr", machine="forwarder-8w", model=top_layer_cell, **kw)
+        assert str(e.value) == f"layers_method = {kw['layers_method']!r} is invalid; allowed: {allowed}" + \
+            (": the full model in every cell" if "exact" in kw else "")
+    with pytest.raises(InputError, match=r"layers_method = 'hybrid' is invalid; allowed: none on a grid of bulk"):
+        run_map(example_nc, tmp_path / "b.zarr", machine="forwarder-8w", model=top_layer_cell,
+                layers_method="hybrid")
+    assert not (tmp_path / "n.zarr").exists() and not (tmp_path / "b.zarr").exists()
 
 
 def test_the_full_model_on_a_layered_cell():

@@ -105,6 +105,10 @@ def register(app: typer.Typer) -> None:
         max_solves: int = typer.Option(3000, "--max-solves", help="most full-model solves of the emulator's table"),
         table: Optional[Path] = typer.Option(None, "--table", help="reuse the emulator table of another map (its "
                                              "store, or its _snowwheel/emulator.json) of this machine and passes"),
+        layers: Optional[str] = typer.Option(None, "--layers", help="a layered grid with the emulator: hybrid (the "
+                                             "default: cells whose layers are near their bulk emulated on it, the "
+                                             "others the full model on their layers) or bulk (every cell emulated on "
+                                             "its bulk); --exact: the full model in every cell"),
         model: str = typer.Option("model", "--model", hidden=True,
                                   help="'model' or module:function (tests: snowwheel.maps.synthetic:cell)"),
         as_json: bool = typer.Option(False, "--json", help="the summary as JSON"),
@@ -116,13 +120,17 @@ def register(app: typer.Typer) -> None:
         s = run_map(file, output, machine=machine, passes=passes, exact=exact, mapping=mapping, model=model, slope=slope,
                     slope_regrid=slope_regrid, slope_units=slope_units,
                     scheduler=scheduler, workers=workers, processes=processes, resume=resume, overwrite=overwrite,
-                    check_sample=check, chunk_cells=chunk_cells, max_solves=max_solves, table=table)
+                    check_sample=check, chunk_cells=chunk_cells, max_solves=max_solves, table=table,
+                    layers_method=layers)
         if as_json:
             typer.echo(json.dumps(asdict(s), indent=2))
             return
         typer.echo(f"wrote {s.output}: {s.cells:,} cell-days, " + ", ".join(f"{k} {v:,}" for k, v in s.counts.items()))
         typer.echo(f"chunks {s.chunks} ({s.computed_chunks} computed now); "
                    + ("full model in every cell" if s.exact else f"emulator table of {s.table_solves} model solves"))
+        if s.layer_cells is not None:
+            typer.echo(f"layered snow ({s.layers_method}): {s.layer_cells['emulated']:,} cell-days emulated on their "
+                       f"bulk, {s.layer_cells['exact']:,} solved by the full model on their layers")
         if s.error_check:
             e = s.error_check
             typer.echo(f"emulator error on {e['sampled']} sampled cells: verdict identical in "
@@ -130,7 +138,9 @@ def register(app: typer.Typer) -> None:
                        f"{100 * e['max_spare_error_of_load']:.2f} % of the weight (median "
                        f"{100 * e['median_spare_error_of_load']:.2f} %, {e['spare_compared']} compared); differing "
                        f"verdicts below {100 * e['disagreement_upper_95']:.2g} % at 95 % confidence "
-                       f"({'meets' if e['meets_target'] else 'MISSES'} the target 99.9 % / 2 %)")
+                       f"({'meets' if e['meets_target'] else 'MISSES'} the target 99.9 % / 2 %)"
+                       + (f"; {e['exact_in_sample']} of the sample solved by the full model in the map (agree by "
+                          "construction)" if e.get("exact_in_sample") else ""))
         for note in s.table_notes[:5]:
             typer.echo(f"table note: {note}")
 

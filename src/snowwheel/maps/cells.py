@@ -102,6 +102,51 @@ def classify_input(depth, density, liquid_water, slope=0.0, layers=None):
     return np.array([""] + texts, dtype=object)[code]
 
 
+LAYERS_METHODS = ("hybrid", "bulk", "exact")
+"""How a map reads a layered grid's cells: ``hybrid`` (the emulator's default) emulates the cells whose layers are
+all near their bulk (NEAR_BULK_DENSITY, NEAR_BULK_WATER) on that bulk and solves the others with the full model on
+their layers; ``bulk`` emulates every cell on its bulk; ``exact`` (--exact) solves every cell on its layers."""
+NEAR_BULK_DENSITY = 0.10
+"""A layer is near its cell's bulk when its density is within this share of the bulk density (chosen: at the
+bulk densities of seasonal snow, 200-400 kg/m3, 10 % is 20-40 kg/m3, less than the 50 kg/m3 between the
+emulator's first density nodes, emulator.DENSITY_STEP; new snow over a settled pack, which the bulk
+misrepresents, docs/maps.md "Gaps", differs from its bulk by 40-60 %)."""
+NEAR_BULK_WATER = 0.005
+"""... and its liquid water within this volume fraction of the bulk's (chosen: a third of the 1.5 % the
+temperature rule gives a moist layer: under that rule, 0 or 1.5 % a layer, every pack of dry and moist layers
+is solved on its layers, as a moist layer's 1.5 % is either more than 0.5 % above the bulk or the dry layers'
+0 more than 0.5 % below it)."""
+
+
+def near_bulk(layers, density, liquid_water):
+    """Per cell: True where every layer of snow (thickness above 0) has its density within NEAR_BULK_DENSITY of
+    the cell's bulk ``density`` (relative) and its liquid water within NEAR_BULK_WATER of the bulk's (absolute);
+    ``layers``: cells x layers x 3 (thickness, density, liquid water), ``density``, ``liquid_water``: cells."""
+    lay = np.asarray(layers, dtype=float)
+    r = np.asarray(density, dtype=float)[..., None]
+    w = np.asarray(liquid_water, dtype=float)[..., None]
+    used = lay[..., 0] > 0
+    with np.errstate(invalid="ignore"):
+        close = (np.abs(lay[..., 1] - r) <= NEAR_BULK_DENSITY * r) & (np.abs(lay[..., 2] - w) <= NEAR_BULK_WATER)
+    return (close | ~used).all(axis=-1)
+
+
+def check_layers_method(method, exact: bool, layered: bool) -> str | None:
+    """The layers method of a map: None -> hybrid with the emulator, exact with ``exact``; None on a grid of bulk
+    snow (``layered`` False); a method that the map's other options contradict is one line."""
+    if method is None:
+        return None if not layered else ("exact" if exact else "hybrid")
+    if method not in LAYERS_METHODS:
+        raise InputError("layers_method", method, "hybrid, bulk or exact")
+    if not layered:
+        raise InputError("layers_method", method, "none on a grid of bulk snow (it has no layers)")
+    if exact and method != "exact":
+        raise InputError("layers_method", method, "exact (or none) with --exact: the full model in every cell")
+    if not exact and method == "exact":
+        raise InputError("layers_method", method, "hybrid or bulk with the emulator (every cell exact: --exact)")
+    return method
+
+
 def cell_snow(density: float, liquid_water: float):
     """The SnowType of a cell: snowwheel.estimate_snow at the cell's density and liquid water, grain class RG
     (docs/snow-estimate.md). Not cached: an estimate takes some 30 ms, against about a second for the machine."""

@@ -585,6 +585,9 @@ class ErrorCheck:
     """The cells where the verdicts differ: depth, density, water, both verdicts."""
     worst: str = ""
     """The cell of the largest spare-pull error: depth, density, water, both spare pulls."""
+    exact_in_sample: int = 0
+    """Sampled cells that the map solved with the full model (a hybrid map of a layered grid): their verdicts are
+    the model's by construction and count as agreeing; they are not solved again nor in the spare-pull figures."""
 
     def meets_target(self) -> bool:
         """The target of issue 16: verdict identical in >= 99.9 % of sampled cells, spare pull within 2 % of load."""
@@ -596,7 +599,7 @@ class ErrorCheck:
                 "max_spare_error_of_load": self.max_spare_error_of_load,
                 "median_spare_error_of_load": self.median_spare_error_of_load, "spare_compared": self.spare_compared,
                 "spare_within_target": self.spare_within_target, "number_mismatch": self.number_mismatch,
-                "worst": self.worst, "meets_target": self.meets_target(),
+                "worst": self.worst, "exact_in_sample": self.exact_in_sample, "meets_target": self.meets_target(),
                 "disagreements": list(self.disagreements[:20])}
 
 
@@ -611,14 +614,16 @@ def upper_95(k: int, n: int) -> float:
 
 
 def check_error(table: Table, model, weight: float, depth, density, liquid_water, slope=None, *, sample: int,
-                seed: int = 0, mapper=map, passes: int = 1, layers=None) -> ErrorCheck:
+                seed: int = 0, mapper=map, passes: int = 1, layers=None, exact=None) -> ErrorCheck:
     """Emulated against ``model`` on ``sample`` cells drawn at random (``seed``) from the valid cells given (1-D);
     ``weight`` the machine's weight, N; ``layers`` (cells x layers x 3, thickness, density, liquid water, surface
-    first) of a layered grid go to the model, the emulator reads the bulk."""
+    first) of a layered grid go to the model, the emulator reads the bulk; ``exact`` (cells, bool): the cells the
+    map solved with the model itself, which agree by construction (counted in ``exact_in_sample``, not solved)."""
     d, r, w = (np.asarray(a, dtype=float).ravel() for a in (depth, density, liquid_water))
     s = np.zeros_like(d) if slope is None else np.broadcast_to(np.asarray(slope, float).ravel(), d.shape)
     rng = np.random.default_rng(seed)
-    idx = np.sort(rng.choice(d.size, size=min(sample, d.size), replace=False)) if d.size else np.array([], int)
+    drawn = np.sort(rng.choice(d.size, size=min(sample, d.size), replace=False)) if d.size else np.array([], int)
+    idx = drawn if exact is None else drawn[~np.asarray(exact, dtype=bool).ravel()[drawn]]
     em = emulate(table, d[idx], r[idx], w[idx], s[idx])
     full = list(mapper(model, [CellInput(depth=float(d[i]), density=float(r[i]), liquid_water=float(w[i]),
                                          slope=float(s[i]), passes=passes,
@@ -638,10 +643,11 @@ def check_error(table: Table, model, weight: float, depth, density, liquid_water
     dis = tuple(f"{d[i]:.3f} m, {r[i]:.0f} kg/m3, {w[i]:.1%}, slope {100 * s[i]:.1f} %: emulator {e}, model "
                 f"{f['verdict']}" for i, e, f, ok in zip(idx, em["verdict"], full, same) if not ok)
     k = int((~same).sum())
-    return ErrorCheck(sampled=int(idx.size), verdict_agreement=float(same.mean()) if idx.size else 1.0,
-                      disagreement_upper_95=upper_95(k, int(idx.size)),
+    return ErrorCheck(sampled=int(drawn.size), verdict_agreement=(drawn.size - k) / drawn.size if drawn.size else 1.0,
+                      disagreement_upper_95=upper_95(k, int(drawn.size)),
                       max_spare_error_of_load=float(errs.max()) if errs.size else 0.0,
                       median_spare_error_of_load=float(np.median(errs)) if errs.size else 0.0,
                       spare_compared=int(both.sum()),
                       spare_within_target=float((errs <= 0.02).mean()) if errs.size else 1.0,
-                      number_mismatch=mismatch, disagreements=dis, worst=worst)
+                      number_mismatch=mismatch, disagreements=dis, worst=worst,
+                      exact_in_sample=int(drawn.size - idx.size))

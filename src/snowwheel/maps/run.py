@@ -28,8 +28,8 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError
-from .cells import NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, cell_layers, check_passes, classify_codes, \
-    classify_input, machine_cell
+from .cells import NEAR_BULK_DENSITY, NEAR_BULK_WATER, NUMBERS, UNITS, LONG_NAMES, VERDICTS, CellInput, \
+    cell_layers, check_layers_method, check_passes, classify_codes, classify_input, machine_cell, near_bulk
 from .emulator import MAX_SOLVES, REGIMES, Table, build_table, check_error, emulate_codes, table_axes, utf8_cut
 from ..sweeps.store import to_netcdf, work_path
 from .crs import cf_coordinates, grid_epsg, output_grid_mapping
@@ -73,6 +73,11 @@ class MapSummary:
     """Wall time of the parts: table, chunks, check."""
     table_notes: tuple = ()
     """The emulator table's notes: where the refinement stopped, where the model jumps."""
+    layers_method: str | None = None
+    """A layered grid's method (cells.LAYERS_METHODS: hybrid, bulk, exact); None for a grid of bulk snow."""
+    layer_cells: dict | None = None
+    """A layered grid's valid cell-days by how the map solved them: {"emulated": on the bulk, "exact": the full
+    model on the layers}; None for a grid of bulk snow."""
 
 
 def resolve_model(model):
@@ -99,7 +104,8 @@ def _layout(da):
     return (tdims[0] if tdims else None), space
 
 
-def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, max_solves, slope) -> str:
+def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, max_solves, slope,
+              layers_method=None) -> str:
     st = Path(path).stat()
     slope, *slope_options = slope            # (the slope, how a raster is regridded, its units where it has none)
     slope_key = slope
@@ -109,19 +115,22 @@ def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, m
     key = json.dumps({"input": str(Path(path).resolve()), "size": st.st_size, "mtime": st.st_mtime_ns,
                       "machine": machine.to_dict(), "passes": passes, "exact": exact, "mapping": mapping,
                       "model": model_name, "sample": sample, "seed": seed, "max_solves": max_solves,
-                      "slope": slope_key, "version": __version__},
+                      "slope": slope_key, "layers_method": layers_method, "version": __version__},
                      sort_keys=True, default=str)
     return hashlib.sha256(key.encode()).hexdigest()
 
 
 def compute_block(depth, density, water, slope=None, *, machine, model, table_json: str | None,
-                  passes: int = 1, width: int = REASON_WIDTH, layers=None) -> dict[str, np.ndarray]:
+                  passes: int = 1, width: int = REASON_WIDTH, layers=None,
+                  hybrid: bool = False) -> dict[str, np.ndarray]:
     """One chunk's arrays (any shape) from its SI inputs (slope rise over run, None: level; ``layers`` of a layered
     grid: shape + (layers, 3), thickness, density, liquid water, surface first, with depth, density and water
     their bulk): the bad and no-snow cells classified, the valid ones by the emulator (``table_json``, on the
     bulk; then also ``reason_node``, the table node whose reason a cell carries, -1 for none) or by the full
-    ``model`` (on the layers); verdict and reason as UTF-8 bytes (the reason cut to ``width`` bytes), as the
-    store keeps them."""
+    ``model`` (on the layers); with ``hybrid`` (and a table), the layered cells that are not near their bulk
+    (cells.near_bulk) by the full model on their layers, the others by the emulator; ``exact_cell`` (not stored)
+    marks the cells the model solved. Verdict and reason as UTF-8 bytes (the reason cut to ``width`` bytes), as
+    the store keeps them."""
     shape = np.shape(depth)
     slope = np.zeros(shape) if slope is None else np.broadcast_to(np.asarray(slope, dtype=float), shape)
     code, texts = classify_codes(depth, density, water, slope, layers)
@@ -131,31 +140,37 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
                                                       dtype=f"S{width}")[code]}
     for k in NUMBERS:
         out[k] = np.full(code.size, np.nan)
+    out["exact_cell"] = np.zeros(code.size, dtype=bool)
     ok = np.flatnonzero(code == 0)
     d, r, w, s = (np.asarray(a, dtype=float).ravel()[ok] for a in (depth, density, water, slope))
-    if table_json is not None:
+    lay = None if layers is None else np.asarray(layers, dtype=float).reshape(code.size, -1, 3)[ok]
+    if table_json is None:
+        solve = np.ones(ok.size, dtype=bool)
+    else:
         out["reason_node"] = np.full(code.size, -1, dtype=np.int32)
-    if ok.size:
-        if table_json is not None:
+        solve = ~near_bulk(lay, r, w) if hybrid and lay is not None else np.zeros(ok.size, dtype=bool)
+        em = np.flatnonzero(~solve)
+        if em.size:
             table = _table(table_json)
-            reg, vals, node = emulate_codes(table, d, r, w, s)
+            reg, vals, node = emulate_codes(table, d[em], r[em], w[em], s[em])
             res = {"verdict": np.array(REGIMES, dtype=VERDICT_DTYPE)[reg], "reason": table.node_reasons(width)[node],
                    "reason_node": node.astype(np.int32), **{k: vals[:, j] for j, k in enumerate(NUMBERS)}}
             for k, v in res.items():
-                if ok.size == code.size:
+                if em.size == code.size:
                     out[k] = v
                 else:
-                    out[k][ok] = v
-        else:
-            lay = None if layers is None else np.asarray(layers, dtype=float).reshape(code.size, -1, 3)[ok]
-            rows = [model(machine, CellInput(depth=float(d[n]), density=float(r[n]), liquid_water=float(w[n]),
-                                             slope=float(s[n]), passes=passes,
-                                             layers=cell_layers(None if lay is None else lay[n])))
-                    for n in range(ok.size)]
-            out["verdict"][ok] = [x["verdict"].encode("utf-8") for x in rows]
-            out["reason"][ok] = [utf8_cut(x["reason"], width) for x in rows]
-            for k in NUMBERS:
-                out[k][ok] = [x[k] for x in rows]
+                    out[k][ok[em]] = v
+    at = np.flatnonzero(solve)
+    if at.size:
+        rows = [model(machine, CellInput(depth=float(d[n]), density=float(r[n]), liquid_water=float(w[n]),
+                                         slope=float(s[n]), passes=passes,
+                                         layers=cell_layers(None if lay is None else lay[n])))
+                for n in at]
+        out["verdict"][ok[at]] = [x["verdict"].encode("utf-8") for x in rows]
+        out["reason"][ok[at]] = [utf8_cut(x["reason"], width) for x in rows]
+        for k in NUMBERS:
+            out[k][ok[at]] = [x[k] for x in rows]
+        out["exact_cell"][ok[at]] = True
     return {k: v.reshape(shape) for k, v in out.items()}
 
 
@@ -166,19 +181,20 @@ def _table(table_json: str) -> Table:
 
 
 def _task(args):
-    """A chunk's computation on a worker (picklable: the arguments only): its chunk files, their CRC-32 and the
-    counts per verdict (``layout``: each variable's Zarr format-2 metadata)."""
-    depth, density, water, slope, machine, model, table_json, passes, width, layout, layers = args
+    """A chunk's computation on a worker (picklable: the arguments only): its chunk files, their CRC-32, the
+    counts per verdict and the number of cells the full model solved (``layout``: each variable's Zarr format-2
+    metadata)."""
+    depth, density, water, slope, machine, model, table_json, passes, width, layout, layers, hybrid = args
     if not isinstance(depth, np.ndarray):          # lazy inputs (xarray): read here, in this process alone
         import dask
         with dask.config.set(scheduler="synchronous"):
             depth, density, water, slope, layers = (None if a is None else a.values
                                                     for a in (depth, density, water, slope, layers))
     blk = compute_block(depth, density, water, slope, machine=machine, model=model, table_json=table_json,
-                        passes=passes, width=width, layers=layers)
+                        passes=passes, width=width, layers=layers, hybrid=hybrid)
     counts = {v: int((blk["verdict"] == v.encode()).sum()) for v in VERDICTS}
     files = {n: _chunk_bytes(blk[n], layout[n]) for n in sorted(layout)}
-    return files, {n: zlib.crc32(f) for n, f in files.items()}, counts
+    return files, {n: zlib.crc32(f) for n, f in files.items()}, counts, int(blk["exact_cell"].sum())
 
 
 def _chunk_bytes(a: np.ndarray, meta: dict) -> bytes:
@@ -210,7 +226,8 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             slope_regrid: str = "linear", slope_units: str | None = None,
             scheduler: str | None = None, workers: int | None = None, processes: int | None = None,
             resume: bool = False, overwrite: bool = False, check_sample: int = CHECK_SAMPLE, seed: int = 0,
-            chunk_cells: int = 2000, max_solves: int = MAX_SOLVES, table=None, progress=None) -> MapSummary:
+            chunk_cells: int = 2000, max_solves: int = MAX_SOLVES, table=None, layers_method: str | None = None,
+            progress=None) -> MapSummary:
     """Map ``machine``'s verdict over the grid at ``path`` into the Zarr store ``output`` (docs/maps.md);
     ``slope``: None (level), a grade ('10%', '5 deg', 0.1) or a grid file with a slope variable; ``table``: an
     emulator table to use instead of building one (a Table, or the path of a store's _snowwheel/emulator.json or
@@ -219,7 +236,9 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     ``slope_units`` ('percent', 'degrees') are those of a raster that carries none (a GeoTIFF). Where it runs:
     this process (the emulator's default), ``processes`` (a local process pool of that many, for the table, the
     chunks and the check; the full model's default: one per core), ``workers`` (a local Dask cluster) or
-    ``scheduler`` (a Dask scheduler)."""
+    ``scheduler`` (a Dask scheduler). ``layers_method`` of a layered grid (cells.LAYERS_METHODS): 'hybrid' (the
+    emulator's default: cells near their bulk emulated, the others solved on their layers), 'bulk' (every cell
+    emulated on its bulk), 'exact' (with ``exact``, its default)."""
     import time as _time
 
     import xarray as xr
@@ -249,8 +268,9 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     grade, desc["slope"] = read_slope(slope, depth, space, regrid=slope_regrid, units=slope_units,
                                       crs=grid_epsg(ds, space))
     lay = _layers(ds, mapping_table, depth, dims)     # a layered grid's layers, None for bulk snow
-    if lay is not None:
-        desc["layers_method"] = LAYERS_METHOD[bool(exact)]
+    method = check_layers_method(layers_method, bool(exact), lay is not None)
+    if method is not None:
+        desc["layers_method"] = LAYERS_METHOD[method]
     if grade is None:
         sl = None
     elif isinstance(grade, float):
@@ -261,7 +281,7 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     out = work_path(final)            # a NetCDF output is written as a Zarr work store, converted when done
     given = None if table is None or exact else _given_table(table, m, passes)
     identity = _identity(path, m, passes, exact, mapping_table, model_name, check_sample, seed, max_solves,
-                         (slope, slope_regrid, slope_units))
+                         (slope, slope_regrid, slope_units), method)
     if given is not None:
         identity = hashlib.sha256((identity + given.identity()).encode()).hexdigest()
     if final != out and final.exists() and not overwrite:
@@ -304,9 +324,10 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             t = _table(table_json)
             table_notes = t.notes + [f"jump: {j}" for j in t.jumps[:20]]
         secs["table"] = _time.perf_counter() - t0
-        width = REASON_WIDTH if table_json is None else _reason_width(_table(table_json))
+        hybrid = method == "hybrid"      # the model's own reasons in an emulator map: their full width
+        width = REASON_WIDTH if table_json is None or hybrid else _reason_width(_table(table_json))
         if not out.exists():
-            _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width)
+            _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width, method)
         t1 = _time.perf_counter()
         store = _Store(out, dims, space[0], ("verdict", "reason", *NUMBERS)
                        + (("reason_node",) if table_json is not None else ()))
@@ -317,7 +338,8 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             part = sel(starts[k])
             ins = [None if a is None else (a.isel(part) if lazy else a.isel(part).values)
                    for a in (depth, rho, lw, sl, lay)]
-            return k, ex.submit(_task, (*ins[:4], m, model_fn, table_json, passes, width, store.layout, ins[4]))
+            return k, ex.submit(_task, (*ins[:4], m, model_fn, table_json, passes, width, store.layout, ins[4],
+                                        hybrid))
         queue = iter(todo)
         pending = collections.deque(submit(k) for k in itertools.islice(queue, 2 * n_workers + 1))
         while pending:   # at most 2 x workers + 1 chunks in flight, written in order
@@ -333,22 +355,29 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
         check = None
         if not exact and check_sample:
             check = _error_check(_table(table_json), cell_fn, m.weight, depth, rho, lw, sl, check_sample, seed,
-                                 ex.map, passes, lay).to_dict()
+                                 ex.map, passes, lay, hybrid).to_dict()
         secs["check"] = _time.perf_counter() - t2
-        counts = _finish(out, dims, check, table_notes)
+        counts, layer_cells = _finish(out, dims, check, table_notes, method)
         if final != out:
             to_netcdf(out, final)
             shutil.rmtree(out)
     return MapSummary(output=str(final), cells=int(depth.size), counts=counts, chunks=len(starts),
                       computed_chunks=len(todo), exact=exact, table_solves=solves, error_check=check, seconds=secs,
-                      table_notes=tuple(table_notes))
+                      table_notes=tuple(table_notes), layers_method=method, layer_cells=layer_cells)
 
 
-LAYERS_METHOD = {True: "--exact: the full model on each cell's layered snowpack (each layer's snow from "
-                        "estimate_snow at its density and liquid water)",
-                 False: "emulator: its table is of bulk snow, read at each cell's bulk depth and depth-weighted "
-                        "density and liquid water; its error check measures it against the full model on the "
-                        "cells' layered snowpacks"}
+LAYERS_METHOD = {
+    "exact": "--exact: the full model on each cell's layered snowpack (each layer's snow from estimate_snow at its "
+             "density and liquid water)",
+    "bulk": "bulk (--layers bulk): the emulator on every cell, its table of bulk snow read at each cell's bulk "
+            "depth and depth-weighted density and liquid water; its error check measures it against the full "
+            "model on the cells' layered snowpacks",
+    "hybrid": f"hybrid (the emulator's default): a cell whose every layer's density is within "
+              f"{NEAR_BULK_DENSITY:.0%} of its bulk density and liquid water within {100 * NEAR_BULK_WATER:g} % by "
+              f"volume of its bulk's is emulated on its bulk (the table is of bulk snow); every other cell is solved "
+              f"by the full model on its layered snowpack; the error check counts the solved cells of its sample "
+              f"as agreeing and measures the emulated ones against the full model on their layers"}
+"""What a layered grid's map did, per cells.LAYERS_METHODS (the store's input_variables.layers_method)."""
 
 
 def _layers(ds, mapping, depth, dims):
@@ -421,9 +450,10 @@ def _streamed_axes(depth, rho, lw, sl, row_dim, starts, rows, ranges=False):
                       slopes, depth_min=min(x[3] for x in lo_hi))
 
 
-def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mapper, passes, lay=None):
+def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mapper, passes, lay=None, hybrid=False):
     """The emulator's error on ``sample`` valid cell-days drawn at random (``seed``) from the whole map (only the
-    drawn cells are read); on a layered grid (``lay``) the emulator reads the bulk and the model the layers."""
+    drawn cells are read); on a layered grid (``lay``) the emulator reads the bulk and the model the layers; with
+    ``hybrid`` the drawn cells that the map solved with the model (not near their bulk) agree by construction."""
     import xarray as xr
     rng = np.random.default_rng(seed + 1)
     n = depth.size
@@ -434,8 +464,10 @@ def _error_check(table, cell_fn, weight, depth, rho, lw, sl, sample, seed, mappe
     s = np.zeros_like(d) if sl is None else sl.isel(pick).values
     layers = None if lay is None else lay.isel(pick).values
     ok = classify_input(d, r, w, s, layers) == ""
+    layers = None if layers is None else layers[ok]
+    solved = ~near_bulk(layers, r[ok], w[ok]) if hybrid and layers is not None else None
     return check_error(table, cell_fn, weight, d[ok], r[ok], w[ok], s[ok], sample=sample, seed=seed, mapper=mapper,
-                       passes=passes, layers=None if layers is None else layers[ok])
+                       passes=passes, layers=layers, exact=solved)
 
 
 def _manifest(out: Path) -> dict | None:
@@ -458,7 +490,7 @@ TEXT_CODEC = {"id": "zstd", "level": 1}
 text slower to compress and larger)."""
 
 
-def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width):
+def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width, layers=None):
     """The empty store with every variable and attribute, built under a temporary name and renamed into place."""
     import dask.array as da
     import numcodecs
@@ -483,7 +515,8 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
         v["reason_node"] = (dims, da.full(shape, -1, dtype=np.int32, chunks=chunks),
                             {"long_name": "the emulator table's node whose reason the cell carries",
                              "comment": "index along table_node (its place: table_node_depth_m, table_node_density, "
-                             "table_node_liquid_water, table_node_slope_pct); -1: none (a bad or no-snow cell)"})
+                             "table_node_liquid_water, table_node_slope_pct); -1: none (a bad or no-snow cell, or "
+                             "a layered cell the full model solved)"})
         places = t.node_places()
         coords.update({
             "table_node_depth_m": ("table_node", places["depth"], {"units": "m", "long_name": "table node's depth"}),
@@ -497,7 +530,9 @@ def _create(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity,
              "institution": "snowwheel", "source": f"snowwheel {__version__}",
              "history": f"{_dt.datetime.now(_dt.timezone.utc).isoformat(timespec='seconds')}: snowwheel map",
              "snowwheel_version": __version__, "machine": m.name, "machine_definition": json.dumps(m.to_dict()),
-             "passes": passes, "method": "full model (--exact)" if exact else "emulator (table of the full model)",
+             "passes": passes, "method": "full model (--exact)" if exact else "emulator (table of the full model)"
+             + ("; the full model on the layered cells not near their bulk (layers_routing)" if layers == "hybrid"
+                else ""),
              "references": SOURCES, "input_variables": json.dumps(desc),
              "input_title": str(ds.attrs.get("title", "")), "input_source": str(ds.attrs.get("source", "")),
              "complete": 0}
@@ -545,14 +580,14 @@ class _Store:
     def write(self, k: int, a: int, b: int, result) -> None:
         """A chunk's files, each fsync'ed, then its done marker with their CRC-32 (sweeps.store's durable write)."""
         from ..sweeps.store import atomic_write_text
-        files, checksums, counts = result
+        files, checksums, counts, n_exact = result
         for n, data in files.items():
             with open(self._file(n, a), "wb") as fh:
                 fh.write(data)
                 fh.flush()
                 os.fsync(fh.fileno())
         atomic_write_text(self._marker(k), json.dumps({"chunk": k, "rows": [a, b], "counts": counts,
-                                                       "checksums": checksums}))
+                                                       "exact_cells": n_exact, "checksums": checksums}))
 
     def verified(self, k: int, a: int, b: int) -> bool:
         """A chunk is done when its marker names it and its region, and every variable's chunk file matches the
@@ -570,16 +605,29 @@ class _Store:
             return False
 
 
-def _finish(out: Path, dims, check, table_notes=()) -> dict:
-    """Counts from the markers; attributes complete = 1, the counts and the error check, written last."""
+def _finish(out: Path, dims, check, table_notes=(), layers=None) -> tuple[dict, dict | None]:
+    """Counts from the markers; attributes complete = 1, the counts, the error check and for a layered grid
+    ``layers_routing`` (its method, the tolerances and the cell-days each way), written last. Returns the counts
+    and the layered grid's {emulated, exact} cell-days (None for bulk snow)."""
     import zarr
     counts = {v: 0 for v in VERDICTS}
+    n_exact = 0
     for f in sorted((out / META / "done").glob("c*.json")):
-        for v, n in json.loads(f.read_text(encoding="utf-8"))["counts"].items():
+        mk = json.loads(f.read_text(encoding="utf-8"))
+        for v, n in mk["counts"].items():
             counts[v] += n
+        n_exact += int(mk.get("exact_cells", 0))
+    valid = counts["go"] + counts["no-go"] + counts["failed"]
+    layer_cells = None if layers is None else {"emulated": valid - n_exact, "exact": n_exact}
     g = zarr.open_group(str(out), mode="r+", zarr_format=2)
-    g.attrs.update({"complete": 1, "summary": json.dumps(counts),
-                    "emulator_error": json.dumps(check) if check is not None else "not applicable (--exact)",
-                    "emulator_notes": json.dumps(list(table_notes))})
+    attrs = {"complete": 1, "summary": json.dumps(counts),
+             "emulator_error": json.dumps(check) if check is not None else "not applicable (--exact)",
+             "emulator_notes": json.dumps(list(table_notes))}
+    if layers is not None:
+        attrs["layers_routing"] = json.dumps({
+            "method": layers, "density_tolerance_of_bulk": NEAR_BULK_DENSITY if layers == "hybrid" else None,
+            "liquid_water_tolerance": NEAR_BULK_WATER if layers == "hybrid" else None,
+            "emulated_cell_days": layer_cells["emulated"], "exact_cell_days": layer_cells["exact"]})
+    g.attrs.update(attrs)
     zarr.consolidate_metadata(str(out))
-    return counts
+    return counts, layer_cells
