@@ -1,5 +1,6 @@
 """Layered snow grids: per-layer thickness and density read into per-cell snowpacks, the bulk for the emulator
 (docs/maps.md, "Input", "Rules")."""
+import functools
 import json
 import warnings
 from dataclasses import replace
@@ -221,3 +222,36 @@ def test_the_full_model_on_a_layered_cell():
                                                      layers=((0.2, 150.0, 0.0), (0.2, 350.0, 0.0))))
     assert one == bulk
     assert (two["verdict"], two["spare_drawbar_pull_N"]) != (bulk["verdict"], bulk["spare_drawbar_pull_N"])
+
+
+def test_a_hybrid_chunk_on_the_real_model_and_a_pool(tmp_path):
+    """The real model reaches the chunk task: in a hybrid chunk (a table of the synthetic model), the cell of soft
+    over dense snow gets machine_cell's answer on its layers, bit for bit, the one-density cell the table's; a
+    local pool of two maps the mixed grid as this process does."""
+    from snowwheel.maps.emulator import build_table, emulate, table_axes
+    from snowwheel.maps.run import compute_block
+    dn, rn, wn, sn, ex = table_axes(0.5, 200.0, 400.0, [0.0])
+    table = build_table("forwarder-8w", functools.partial(synthetic_cell, None), WEIGHT, dn, rn, wn, sn,
+                        exact_axes=ex)
+    layers = np.array([[[0.2, 150.0, 0.0], [0.2, 350.0, 0.0]], [[0.2, 250.0, 0.0], [0.2, 260.0, 0.0]]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        blk = compute_block(np.array([0.4, 0.4]), np.array([250.0, 255.0]), np.zeros(2), machine="forwarder-8w",
+                            model=machine_cell, table_json=table.to_json(), layers=layers, hybrid=True)
+        want = machine_cell("forwarder-8w", CellInput(depth=0.4, density=250.0, liquid_water=0.0,
+                                                      layers=((0.2, 150.0, 0.0), (0.2, 350.0, 0.0))))
+    assert list(blk["exact_cell"]) == [True, False] and list(blk["reason_node"][:1]) == [-1]
+    assert blk["verdict"][0].decode() == want["verdict"] and blk["reason"][0].decode() == want["reason"]
+    for k in NUMBERS:
+        np.testing.assert_equal(blk[k][0], want[k])
+    assert blk["spare_drawbar_pull_N"][1] == pytest.approx(
+        float(emulate(table, [0.4], [255.0], [0.0])["spare_drawbar_pull_N"][0]), rel=1e-12)
+    grid = mixed_grid(tmp_path / "mixed.nc")
+    one = run_map(grid, tmp_path / "one.zarr", machine="forwarder-8w", model="snowwheel.maps.synthetic:cell",
+                  check_sample=0)
+    two = run_map(grid, tmp_path / "two.zarr", machine="forwarder-8w", model="snowwheel.maps.synthetic:cell",
+                  check_sample=0, processes=2)
+    assert one.layer_cells == two.layer_cells == {"emulated": 4, "exact": 4}
+    a, b = xr.open_zarr(one.output), xr.open_zarr(two.output)
+    for k in ("verdict", "reason", "reason_node", *NUMBERS):
+        np.testing.assert_array_equal(a[k].values, b[k].values)
