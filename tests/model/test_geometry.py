@@ -73,3 +73,11 @@ def test_ellipse_axes_eq15_16():
     assert G.deformed_a_axis(0.06, 0.37, 0.01) == pytest.approx(0.0637)
     assert G.deformed_b_axis(0.035, 0.75, 0.01) == pytest.approx(0.0275)
     assert G.wheel_deformation(0.2, 0.19) == pytest.approx(0.01)
+
+
+def test_the_deformed_b_axis_stops_at_zero():
+    """Eq. 16 past b / p_db (docs/tyres.md): the 600/55-26.5 (b = 121.6 mm, p_db 0.75) deflected by d_R = 177 mm
+    deep in M1 gives b - p_db d_R = -11.2 mm; the section is flat there (0), not an ellipse of b = 11 mm that
+    widens its contact again as the wheel deflects further."""
+    assert G.deformed_b_axis(0.12158, 0.75, 0.177) == 0.0
+    assert G.deformed_b_axis(0.12158, 0.75, 0.162) == pytest.approx(0.12158 - 0.75 * 0.162, abs=1e-12)

@@ -81,5 +81,5 @@ def deformed_a_axis(a, p_da, d_R):
 
 @kernel
 def deformed_b_axis(b, p_db, d_R):
-    """Eq. 16: b_dR = b - p_db d_R, m."""
-    return b - p_db * d_R
+    """Eq. 16: b_dR = b - p_db d_R, not below 0 (a flattened section; docs/tyres.md), m."""
+    return max(b - p_db * d_R, 0.0)
