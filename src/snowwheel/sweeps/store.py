@@ -21,6 +21,7 @@ import math
 import os
 import shutil
 import tempfile
+import warnings
 import zlib
 from collections import Counter
 from pathlib import Path
@@ -29,6 +30,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+
+# zarr (3.x) lists a store's folders and warns about the one that holds snowwheel's markers and manifest, which
+# is not a Zarr node; the stores keep it there on purpose (docs/sweeps.md), so the warning says nothing.
+warnings.filterwarnings("ignore", message=r"Object at _snowwheel is not recognized as a component of a Zarr")
 from .fields import (ERROR_KINDS, IMMOBILIZED, MACHINE_CASE_ARRAYS, MACHINE_FIELDS, NOT_COMPUTED, PASS_FIELDS,
                      REASON_CLASSES, REASON_WIDTH, REGIMES, VERDICTS, flag_meanings)
 from .plan import SweepPlan
