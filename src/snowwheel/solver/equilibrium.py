@@ -161,6 +161,14 @@ def is_jump(lo, hi, f_lo, f_hi, width, slope_max, ftol):
 
 
 @kernel
+def load_jumps(f_root, lo, hi, f_lo, f_hi, load, tol):
+    """F_z(z) jumps across W in the last sinkage bracket [lo, hi] of a root with residual f_root: the root misses
+    ``tol`` and the bracket collapsed below JUMP_WIDTH z or is_jump says so (docs/model.md E3)."""
+    return abs(f_root) > tol and (hi - lo < JUMP_WIDTH * hi or is_jump(
+        lo, hi, f_lo, f_hi, JUMP_WIDTH * hi, JUMP_SLOPE * load / hi, tol))
+
+
+@kernel
 def torque_at(slip, ctx):
     """Axle torque T at slip i for the entry angle held in ctx."""
     theta_e, prm, table, gx, gw, gq, out, counter = ctx
@@ -758,8 +766,7 @@ def refine_sinkage(ctx, z_lo, f_lo, z_hi, f_hi, slip_hi, rtol, result, diag):
         state[0] = slip_hi
     froot = load_residual(root, ctx)  # leave ``out`` and the slip at the root
     # a bracket collapsed below JUMP_WIDTH without a root within the tolerance: F_z(z) jumps there
-    jump = abs(froot) > rtol * load and (z_hi - z_lo < JUMP_WIDTH * z_hi or is_jump(
-        z_lo, z_hi, f_lo, f_hi, JUMP_WIDTH * z_hi, JUMP_SLOPE * load / z_hi, rtol * load))
+    jump = load_jumps(froot, z_lo, z_hi, f_lo, f_hi, load, rtol * load)
     if jump and root != z_hi:
         # F_z(z) jumps across W: the wheel sits at the jump, on the side where the snow carries the load (E3)
         state[0] = slip_hi

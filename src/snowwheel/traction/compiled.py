@@ -35,18 +35,12 @@ SAME_ANGLE = 0.05
 """rad: where theta_tau and theta_cs at the shallowest checked sinkage are within this of their values at the deepest,
 no window changes between them; F_z rises with z inside a window, so it stays below W there, and the other checks
 are not needed (tests/traction/test_driven_jump.py checks the ground answers against all of them)."""
-
 MAX_BRENT = 200
 BRENT_XTOL = 1e-15       # the cold root to the last bits (as scipy.optimize.brentq with xtol = rtol = 1e-15)
 WARM_STEPS = 10          # secant steps of the warm start before it falls back to the scan
 WARM_POWER = 2.0         # F_z ~ z^p for the warm start's first step where no local power is known
 POWER_MIN = 0.2
 POWER_MAX = 20.0
-
-
-def top_sinkages(zmax: float) -> np.ndarray:
-    """The sinkages _below_deepest checks below a deepest sinkage zmax, m (shallowest first)."""
-    return zmax - TOP_HEIGHTS[TOP_HEIGHTS <= TOP_SPAN * zmax]
 
 # status of driven_at_slip (traction.driven maps each to its regime or error)
 SNOW = 0             # the snow carries the load at info[0]
@@ -111,25 +105,26 @@ def _root(lo, hi, flo, fhi, ftol, slip, prm, table, gx, gw, gq, out, info):
 
 
 @kernel
+def top_sinkages(zmax):
+    """The sinkages _below_deepest checks below a deepest sinkage zmax, m (shallowest first)."""
+    return zmax - TOP_HEIGHTS[TOP_HEIGHTS <= TOP_SPAN * zmax]
+
+
+@kernel
 def _below_deepest(f_deep, zmax, slip, prm, table, gx, gw, gq, out, info):
     """Where F_z - W = f_deep < 0 at the deepest sinkage zmax (``out`` there): (-1, z, F_z - W) at the shallowest
-    of the checked sinkages (top_sinkages) where the snow carries the load (the caller scans below it), else (GROUND or IMMOBILIZED,
-    0, 0) with ``out`` back at zmax."""
+    of the top_sinkages where the snow carries the load (the caller scans below it), else (GROUND or
+    IMMOBILIZED, 0, 0) with ``out`` back at zmax."""
     deep = out.copy()
-    first = True
-    for j in range(TOP_HEIGHTS.size):
-        h = TOP_HEIGHTS[j]
-        if h > TOP_SPAN * zmax:
-            continue
-        z = zmax - h
-        f = load_residual(z, slip, prm, table, gx, gw, gq, out)
+    zs = top_sinkages(zmax)
+    for j in range(zs.size):
+        f = load_residual(zs[j], slip, prm, table, gx, gw, gq, out)
         info[1] += 1
         if math.isfinite(f) and f >= 0.0:
-            return -1, z, f
-        if first and abs(out[O_THTAU] - deep[O_THTAU]) <= SAME_ANGLE and \
+            return -1, zs[j], f
+        if j == 0 and abs(out[O_THTAU] - deep[O_THTAU]) <= SAME_ANGLE and \
                 abs(out[O_THCS] - deep[O_THCS]) <= SAME_ANGLE:
             break  # one window from the highest check to z_max: F_z < W all the way
-        first = False
     out[:] = deep
     return _short_at_deepest(f_deep, zmax, prm[P_LOAD], prm[P_DEPTH], prm, info), 0.0, 0.0
 
@@ -191,17 +186,15 @@ def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
     info[4] = z_hi
     z, res, b_lo, b_flo, b_hi, b_fhi = _root(z_lo, z_hi, f_lo, f_hi, ftol, slip, prm, table, gx, gw, gq, out, info)
     tol = rtol * load
-    if abs(res) > tol and math.isfinite(res) and (b_hi - b_lo < Eq.JUMP_WIDTH * b_hi or Eq.is_jump(
-            b_lo, b_hi, b_flo, b_fhi, Eq.JUMP_WIDTH * b_hi, Eq.JUMP_SLOPE * load / b_hi, tol)):
+    if math.isfinite(res) and Eq.load_jumps(res, b_lo, b_hi, b_flo, b_fhi, load, tol):
         # F_z(z) jumps across W (theta_tau moving between shear-failure windows): the wheel sits at the jump, on
-        # the side where the snow carries the load, as the towed wheel does (docs/model.md E3)
+        # the side where the snow carries the load, as the towed wheel does (docs/model.md E3); settled there
+        # whatever its residual (the jump's step)
         z = b_hi
         res = load_residual(z, slip, prm, table, gx, gw, gq, out)
         info[1] += 1
-        st = _settled(z, 0.0, z_lo, z_hi, f_lo, f_hi, load, tol, info)
-        info[2] = res
         info[I_JUMP] = 1.0
-        return st
+        return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, math.inf, info)
     return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, tol, info)
 
 
