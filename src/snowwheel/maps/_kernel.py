@@ -9,18 +9,25 @@ from .._jit import kernel
 
 
 @kernel
-def _locate(nodes, x):
-    """Lower node index and weight of the upper one (clamped at the ends; 0, 0 for one node)."""
-    n = nodes.size
-    if n == 1:
-        return 0, 0.0
-    lo, hi = 0, n - 1
+def _bracket(nodes, lo, hi, x):
+    """The index j in [lo, hi) with nodes[j] <= x < nodes[j + 1] (sorted nodes; lo or hi - 1 outside them), by
+    bisection."""
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if nodes[mid] <= x:
             lo = mid
         else:
             hi = mid
+    return lo
+
+
+@kernel
+def _locate(nodes, x):
+    """Lower node index and weight of the upper one (clamped at the ends; 0, 0 for one node)."""
+    n = nodes.size
+    if n == 1:
+        return 0, 0.0
+    lo = _bracket(nodes, 0, n - 1, x)
     t = (x - nodes[lo]) / (nodes[lo + 1] - nodes[lo])
     if t < 0.0:
         t = 0.0
@@ -46,13 +53,8 @@ def _segment_read(c, k, x, seg_start, seg_end, node_depth, node_values, out_v, w
         for q in range(nv):
             out_v[q] += wgt * node_values[j, q]
         return j
-    lo, hi = a, b - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if node_depth[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
+    lo = _bracket(node_depth, a, b - 1, x)
+    hi = lo + 1
     t = (x - node_depth[lo]) / (node_depth[hi] - node_depth[lo])
     for q in range(nv):
         out_v[q] += wgt * ((1.0 - t) * node_values[lo, q] + t * node_values[hi, q])

@@ -62,11 +62,9 @@ numbers is where one of them crosses zero."""
 
 
 def _change_depth(a: float, b: float, va, vb) -> float:
-    """Where the regime changes between nodes a < b (bisected to BOUNDARY_TOL): between go and no-go with numbers,
-    the zero of the spare pull or the clearance margin (the one that changes sign; of two, the one nearer the go
-    side), linear between the nodes; else (no numbers on one side) the midpoint."""
-    if va is None or vb is None:
-        return 0.5 * (a + b)
+    """Where the regime changes between nodes a < b (bisected to BOUNDARY_TOL) from go to no-go with numbers or back
+    (``va``, ``vb`` their NUMBERS): the zero of the spare pull or the clearance margin (the one that changes sign;
+    of two, the one nearer the go side), linear between the nodes; the midpoint where neither changes sign."""
     best = None
     for j in SIGNED:
         fa, fb = va[j], vb[j]
@@ -84,13 +82,11 @@ def segments(depths: np.ndarray, regimes: np.ndarray, values: np.ndarray | None 
     two nodes around the change, bisected to BOUNDARY_TOL)."""
     cut = np.flatnonzero(np.diff(regimes) != 0) + 1
     starts, ends = np.r_[0, cut], np.r_[cut, depths.size]
-    if values is None:
-        mids = 0.5 * (depths[cut - 1] + depths[cut])
-    else:
-        numeric = {0, 1}
-        mids = np.array([_change_depth(float(depths[c - 1]), float(depths[c]),
-                                       values[c - 1] if {int(regimes[c - 1]), int(regimes[c])} <= numeric else None,
-                                       values[c]) for c in cut], dtype=float)
+    mids = 0.5 * (depths[cut - 1] + depths[cut])
+    if values is not None:
+        for n, c in enumerate(cut):
+            if {int(regimes[c - 1]), int(regimes[c])} <= {0, 1}:     # go and no-go, both with numbers
+                mids[n] = _change_depth(float(depths[c - 1]), float(depths[c]), values[c - 1], values[c])
     los, his = np.r_[depths[0], mids], np.r_[mids, depths[-1]]
     return [(int(regimes[a]), int(a), int(b), float(lo), float(hi)) for a, b, lo, hi in zip(starts, ends, los, his)]
 
