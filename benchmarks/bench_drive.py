@@ -6,7 +6,7 @@
 Runs, in one process and one run, each case of a fixed set with three implementations, alternating:
   old     drive.py and traction.driven._solve_at_slip of commit 431889c (the 26-slip walk, bisection to 1e-6,
           bounded maximisation to 1e-5, Brent over grade; each driven wheel by a Python scan and SciPy brentq,
-          each force a Python call into the compiled kernel), from tests/machines/reference_drive.py with the
+          each force a Python call into the compiled kernel), from benchmarks/drive_431889c.py with the
           Python root finding put back;
   old+cw  the same walk on today's compiled driven wheel (traction.compiled, cold scan);
   new     today's drive (the machine at a slip in one compiled call, warm-started wheels, Brent, the
@@ -28,7 +28,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests" / "machines"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 CASES = [("forwarder-8w", "M3", 0.4, 0.0), ("forwarder-8w", "M3", 0.4, 0.1), ("forwarder-8w-unloaded", "M1", 0.15, 0.0),
          ("harvester-6w", "M3", 0.4, 0.1), ("light-4x4", "M2", 0.15, 0.0), ("farm-tractor-trailer", "M3", 0.4, 0.0)]
@@ -70,7 +70,7 @@ class Counted:
     """The reference drive with its wheel-pass solves counted (solve_driven and solve_pass in its namespace)."""
 
     def __init__(self, python_root: bool):
-        import reference_drive as ref
+        import drive_431889c as ref
         from snowwheel.traction import driven as D
         self.ref, self.D, self.python_root = ref, D, python_root
         self.solves = 0

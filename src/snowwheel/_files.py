@@ -150,6 +150,15 @@ def write_atomic(path, data: str | bytes, kind: str = "output") -> Path:
     return p
 
 
+def write_figure(path, fig, fmt: str | None = None, kind: str = "output", **savefig) -> Path:
+    """Render a matplotlib figure in memory (``fmt``, else the file suffix, else png) and write it to ``path``
+    through :func:`write_atomic`, the one writer of every output."""
+    import io
+    buf = io.BytesIO()
+    fig.savefig(buf, format=(fmt or Path(path).suffix.lstrip(".") or "png").lower(), **savefig)
+    return write_atomic(path, buf.getvalue(), kind)
+
+
 def read_named_table(path, kind: str, marker: str) -> tuple[str, dict, str]:
     """(name, table, source) of a file that holds the fields at top level or in one table named after the object.
 

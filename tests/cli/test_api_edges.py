@@ -40,11 +40,15 @@ def test_frame_columns_carry_units_and_no_internals(m1):
 
 
 def test_repr_is_one_screen(m1):
-    text = repr(sw.solve_passes(snow="M1", depth=0.15, passes=6))
+    res = sw.solve_passes(snow="M1", depth=0.15, passes=6)
+    text = repr(res)
     lines = text.splitlines()
     assert len(lines) == 7 and max(map(len, lines)) <= 120
     assert lines[0].startswith("PassesResult(snow='M1'") and "6 passes" in lines[0]
-    assert "pass 1, snow: sinkage 0.1365 m" in lines[1]
+    # each pass line shows that pass's regime, sinkage and mu_r to 4 significant digits (its own numbers)
+    for p, line in zip(res.passes, lines[1:]):
+        assert f"pass {p.pass_number}, {p.regime}: sinkage {p.sinkage:.4g} m" in line
+        assert f"mu_r {p.motion_resistance_coefficient:.4g}" in line
 
 
 def test_contact_profile_frame(m1):

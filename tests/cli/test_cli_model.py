@@ -26,7 +26,24 @@ def test_passes_json_is_the_stable_schema():
 
 def test_passes_table_and_units_on_the_command_line():
     out = run("passes", "--snow", "M1", "--depth", "15 cm", "--passes", "2", check_rc=0).stdout
-    assert "M1" in out and "mu_r" in out and "0.35" in out
+    assert "M1 | trelleborg-4.00-8 | depth 0.15 m | load 1300 N" in out
+    header = next(ln for ln in out.splitlines() if "mu_r" in ln)
+    cols = [c.strip() for c in header.strip("┃ ").split("┃")]
+    rows = [[c.strip() for c in ln.strip("│ ").split("│")] for ln in out.splitlines() if ln.startswith("│")]
+    assert [r[0] for r in rows] == ["1", "2"]
+    # "15 cm" is the case of 0.15 m: the table shows the JSON's numbers at their printed precision
+    d = json.loads(run("passes", "--snow", "M1", "--depth", "0.15", "--passes", "2", "--format", "json",
+                       check_rc=0).stdout)
+    for row, p in zip(rows, d["passes"]):
+        v = dict(zip(cols, row))
+        assert v["regime"] == p["regime"]
+        assert float(v["z (mm)"]) == pytest.approx(1e3 * p["sinkage_m"], abs=0.005)
+        assert float(v["mu_r"]) == pytest.approx(p["motion_resistance_coefficient"], abs=5e-5)
+        assert float(v["slip"]) == pytest.approx(p["slip"], abs=5e-5)
+    # and the first pass's sectors are Table 13's for M1 (0.078 and 1.484 rad) to the validation's 0.05 rad
+    first = dict(zip(cols, rows[0]))
+    assert float(first["flow rad"]) == pytest.approx(0.078, abs=0.05)
+    assert float(first["comp rad"]) == pytest.approx(1.484, abs=0.05)
 
 
 def test_run_scenario_with_units(tmp_path):

@@ -1,6 +1,6 @@
-"""The machine solve (compiled chain at a slip, Brent, the steepest slope by secant) against the algorithm it
-replaced, kept verbatim in reference_drive.py (drive.py of commit 431889c); the machine over its own ruts;
-layered snow."""
+"""The machine solve (compiled chain at a slip, Brent, the steepest slope by secant) against an independent
+brute-force search over slip and grade on fine grids (brute_drive.py: only the per-wheel solvers shared); the
+machine over its own ruts; layered snow."""
 import json
 import math
 import sys
@@ -8,15 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from snowwheel.errors import EquilibriumError, InputError, UnknownNameError
+from snowwheel.errors import InputError
 from snowwheel.machines import drive, drive_passes, resolve_machine
 from snowwheel.materials.catalogue import resolve_snow
 from snowwheel.passes.run import SnowState, solve_passes
 from snowwheel.snowpack.snowpack import SnowLayer, Snowpack
-from snowwheel.tyre.tyre import resolve_tyre
 
 sys.path.insert(0, str(Path(__file__).parent))
-import reference_drive as reference  # noqa: E402
+import brute_drive as brute  # noqa: E402
 
 DATA = Path(__file__).parent / "data"
 RIG = DATA / "rig-4x4.toml"
@@ -24,71 +23,37 @@ FRONT = DATA / "rig-front-drive.toml"
 TOWED3 = DATA / "rig-towed-3.toml"
 EXAMPLES = Path(__file__).parents[2] / "examples" / "snowpacks"
 
-FOREST = ("forwarder-8w", "forwarder-8w-unloaded", "harvester-6w", "farm-tractor-trailer", "light-4x4")
-CASES = ([(m, "M3", 0.4, g) for m in FOREST for g in (0.0, 0.15)]
-         + [(m, "M1", 0.15, 0.0) for m in FOREST]
-         + [(str(p), "M1", 0.15, g) for p in (RIG, FRONT) for g in (0.0, 0.03)]
-         + [(str(FRONT), "M1", 0.10, 0.0), (str(RIG), "M2", 0.15, 0.0), (str(RIG), "M1", 0.25, 0.0),
-            ("test-axle", "M1", 0.15, 0.0)])
+# (machine, snow, depth, grade, the steepest slope searched too): a go with a smooth steepest slope, a no-go
+# whose steepest slope lies below level, a no-go stuck at the axle, a 4x4 and a four-axle forwarder
+CASES = [(str(FRONT), "M1", 0.10, 0.0, True), (str(FRONT), "M1", 0.15, 0.0, True), (str(RIG), "M1", 0.25, 0.0, False),
+         (str(RIG), "M1", 0.15, 0.03, False), ("forwarder-8w", "M3", 0.4, 0.0, False)]
 
 
-def _resolves(name) -> bool:
-    m = resolve_machine(name)
-    try:
-        for k in range(len(m.axles)):
-            resolve_tyre(m.tyre_spec(k))
-    except UnknownNameError:
-        return False
-    return True
-
-
-def _close(a: float, b: float, tol: float) -> bool:
-    if math.isnan(a) or math.isnan(b):
-        return math.isnan(a) and math.isnan(b)
-    return abs(a - b) <= tol
-
-
-@pytest.mark.parametrize("machine,snow,depth,grade", CASES, ids=[f"{Path(c[0]).stem}-{c[1]}-{c[2]}-{c[3]}"
-                                                                   for c in CASES])
-def test_drive_agrees_with_the_algorithm_it_replaced(machine, snow, depth, grade):
-    if not _resolves(machine):
-        pytest.skip(f"{machine}: a tyre of it does not resolve here (size markings need the tyre catalogue)")
-    try:
-        old = reference.drive(machine, snow=snow, depth=depth, slope=grade)
-    except EquilibriumError as exc:
-        with pytest.raises(EquilibriumError) as new_exc:
-            drive(machine, snow=snow, depth=depth, slope=grade)
-        assert new_exc.value.kind == exc.kind
-        return
+@pytest.mark.slow
+@pytest.mark.parametrize("machine,snow,depth,grade,steep", CASES,
+                         ids=[f"{Path(c[0]).stem}-{c[1]}-{c[2]}-{c[3]}" for c in CASES])
+def test_drive_agrees_with_a_brute_force_search(machine, snow, depth, grade, steep):
     new = drive(machine, snow=snow, depth=depth, slope=grade)
+    ref = brute.drive(machine, snow, depth, grade, with_steepest=steep)
     weight = resolve_machine(machine).weight
-    assert new.verdict == old.verdict
-    assert new.reason.split(":")[0].split(" ")[:3] == old.reason.split(":")[0].split(" ")[:3]
-    # the operating slip: bisection to 1e-6 there, Brent to 1e-6 here
-    assert _close(new.slip, old.slip, 1e-4)
-    # the largest pull: the same bounded Brent, stopped at 1e-4 instead of 1e-5 in slip
-    assert _close(new.spare_drawbar_pull, old.spare_drawbar_pull, 0.005 * weight)
-    assert _close(new.motion_resistance, old.motion_resistance, 0.005 * weight)
-    # the steepest slope: Brent to 1e-4 in grade there, a bracket of 1e-4 here (or the same search limit);
-    # where the spare pull has several zeros in grade (jumps of the traction model) the old Brent search may
-    # end at a later one (or at a touch of zero): the new one must then be a sign change of the spare pull
-    assert (abs(new.max_grade) == 1.0) == (abs(old.max_grade) == 1.0)
-    if not _close(new.max_grade, old.max_grade, 1e-3):
-        below = drive(machine, snow=snow, depth=depth, slope=new.max_grade - 2e-4)
-        above = drive(machine, snow=snow, depth=depth, slope=new.max_grade + 2e-4)
-        assert (below.spare_drawbar_pull >= 0.0) == (new.spare_drawbar_pull >= 0.0)
-        assert (above.spare_drawbar_pull >= 0.0) != (new.spare_drawbar_pull >= 0.0)
-    assert _close(new.clearance_margin, old.clearance_margin, 1e-4)
-    assert len(new.axles) == len(old.axles)
-    for a, b in zip(new.axles, old.axles):
-        assert a.regime == b.regime and a.pass_number == b.pass_number
-        assert _close(a.rut_depth, b.rut_depth, 1e-4)
-    # the notes on a driven axle pulling more than its load: the same condition in both
-    assert any("times its load" in n for n in new.notes) == any("times its load" in n for n in old.notes)
-    assert new.solves > 0 and new.evaluations >= new.solves
-    d = new.to_dict()
-    assert d["solves"] == new.solves and d["evaluations"] == new.evaluations
-    json.dumps(d, allow_nan=False)
+    assert new.verdict == ref.verdict
+    assert ref.reason in new.reason
+    if ref.axles[-1].regime == "immobilized":   # the reason names the axle that sticks
+        assert new.reason.startswith(f"axle {len(ref.axles)} ")
+    assert [a.regime for a in new.axles] == [a.regime for a in ref.axles]
+    if ref.verdict == "go":
+        # the operating slip: the grid's bracket (0.005) placed by linear interpolation
+        assert new.slip == pytest.approx(ref.slip, abs=brute.SLIP_STEP)
+        assert new.clearance_margin == pytest.approx(ref.clearance_margin, abs=1e-3)
+    if math.isfinite(ref.spare):
+        # the largest net pull: the grid's maximum is below the true one by at most spare_error; drive's (26
+        # slips refined by bounded Brent to 1e-4) must not be below the grid's by more than the solver tolerance
+        assert new.spare_drawbar_pull >= ref.spare - 1e-5 * weight
+        assert new.spare_drawbar_pull <= ref.spare + ref.spare_error + 1e-5 * weight
+    if steep:
+        # the steepest slope: the brute-force scan's resolution 0.001 in grade
+        assert new.max_grade == pytest.approx(ref.max_grade, abs=brute.GRADE_FINE)
+    json.dumps(new.to_dict(), allow_nan=False)
 
 
 def test_all_towed_machine_over_its_own_ruts_gives_the_later_passes_of_solve_passes():
@@ -173,13 +138,20 @@ def test_a_snowpack_of_one_snow_drives_as_that_snow():
 
 def test_the_new_over_old_snowpack_is_answered():
     res = drive(RIG, snowpack=EXAMPLES / "new-over-old.toml")
-    assert res.verdict in ("go", "no-go") and res.reason
+    # 0.5 m of snow over the test tyre's r_d + r = 0.398 m: the front wheels are buried, whatever the layers
+    assert res.verdict == "no-go" and res.reason.startswith("axle 1 buried")
+    assert [a.regime for a in res.axles] == ["immobilized"]
     assert res.depth == pytest.approx(0.5)
     d = res.to_dict()
     assert [x["thickness_m"] for x in d["snowpack"]["layers"]] == pytest.approx([0.2, 0.3])
     json.dumps(d, allow_nan=False)
+    # 0.15 m (less than r_d = 0.195 m): the wheels sink through the light new snow to the ground (both axles in
+    # the ground regime), whose traction lets the front-drive rig go with pull to spare
     shallow = drive(FRONT, snowpack=EXAMPLES / "new-over-old-shallow.toml")
-    assert shallow.verdict in ("go", "no-go") and shallow.axles
+    assert shallow.verdict == "go" and shallow.reason.startswith("runs at slip")
+    assert [a.regime for a in shallow.axles] == ["ground", "ground"]
+    assert shallow.spare_drawbar_pull > 0.0
+    assert sum(a.drawbar_pull for a in shallow.axles) == pytest.approx(0.0, abs=1e-3 * 5200)
 
 
 def test_cli_drive_passes_and_snowpack():

@@ -91,11 +91,6 @@ def test_steepest_slope_at_a_jump_of_the_spare_pull():
     # jumps); the steepest slope is the first grade from level where it is below zero, and notes say it jumps
     name = "farm-tractor-trailer"
     m = resolve_machine(name)
-    try:
-        for k in range(len(m.axles)):
-            resolve_tyre(m.tyre_spec(k))
-    except UnknownNameError as exc:
-        pytest.skip(f"{name}: a tyre does not resolve here: {exc}")
     level = drive(name, snow="M1", depth=0.15)
     g = level.max_grade
     assert level.verdict == "go" and 0.0 < g < 1.0 and level.max_grade_at_jump
@@ -199,20 +194,44 @@ def test_test_axle_is_the_dissertations_cart():
     assert res.motion_resistance == pytest.approx(2 * ref[0].motion_resistance, rel=1e-5)
 
 
-@pytest.mark.parametrize("name", [n for n in builtin_names() if n != "test-axle"])
+# issue 15's forest case (M3, 0.4 m), each machine's verdict and why (in shallow snow the towed kernel does not
+# converge near ground contact for some large tyres: docs/machines.md)
+FOREST_M3 = {
+    # the 710/45-26.5 (r_d 0.548 m) reaches the ground through 0.4 m behind the front axle: the frozen ground's
+    # traction (Brixius) pulls the machine with about a third of its weight to spare
+    "forwarder-8w": ("go", "runs at slip"),
+    "forwarder-8w-unloaded": ("go", "runs at slip"),
+    "harvester-6w": ("go", "runs at slip"),
+    # the tractor pulls, but not the towed trailer axles' motion resistance in 0.4 m of snow as well
+    "farm-tractor-trailer": ("no-go", "no slip balances"),
+    # the crrel-civ wheel (r_d 0.335 m) cannot reach the ground under 0.4 m, and the snow carries only part of
+    # its load at full sinkage: the front axle sinks to the axle
+    "light-4x4": ("no-go", "axle 1 sinks to the axle"),
+}
+
+
+def test_the_forest_case_covers_every_built_in_machine():
+    assert set(FOREST_M3) == set(builtin_names()) - {"test-axle"}
+
+
+@pytest.mark.parametrize("name", sorted(FOREST_M3))
 def test_built_in_forest_machines_drive(name):
     m = resolve_machine(name)
-    try:
-        for k in range(len(m.axles)):
-            resolve_tyre(m.tyre_spec(k))
-    except UnknownNameError as exc:
-        pytest.skip(f"{name}: its tyre {m.axles[k].tyre} does not resolve here (tyres from size markings are on "
-                    f"the tyre branch): {exc}")
-    # issue 15's forest case (M3, 0.4 m): deep snow, where the towed trailer axles' solve converges (in shallow
-    # snow the towed kernel does not converge near ground contact for some large tyres: docs/machines.md)
     res = drive(name, snow="M3", depth=0.4)
-    assert res.verdict in ("go", "no-go") and res.reason
+    verdict, reason = FOREST_M3[name]
+    assert res.verdict == verdict and res.reason.startswith(reason), res.reason
     assert res.axles[0].wheel_load == pytest.approx(m.wheel_load(0), rel=1e-12)
+    if verdict == "go":
+        # the equilibrium of a go on level ground without a drawbar load: the axles' pulls sum to zero
+        assert res.spare_drawbar_pull > 0.0 and res.clearance_margin > 0.0 and -0.05 < res.slip < 0.9
+        assert sum(a.drawbar_pull for a in res.axles) == pytest.approx(0.0, abs=1e-3 * m.weight)
+        assert all(a.regime in ("snow", "ground") for a in res.axles)
+    elif reason == "no slip balances":
+        assert res.spare_drawbar_pull < 0.0 and math.isnan(res.slip)
+    else:
+        stuck = res.axles[-1]
+        tyre = resolve_tyre(m.tyre_spec(stuck.axle - 1))
+        assert stuck.regime == "immobilized" and 0.4 > tyre.deflected_radius
     json.dumps(res.to_dict(), allow_nan=False)
 
 

@@ -1,10 +1,11 @@
 """Physics invariants over the whole valid range (hypothesis), and the edge cases of issue 17.
 
 Every case in the valid range gets an answer: snow or ground regime on every pass, or the passes before an
-immobilized one; EquilibriumError (not_converged) is a numerical failure, rare (0.04 % of the grid in
-docs/validation.md) and typed. On every returned equilibrium the snow-induced motion resistance of the towed
-wheel is >= 0 (energy balance; where the printed equations give less it is bounded at 0 and flagged,
-docs/model.md E6), and the snow never grows deeper from one pass to the next.
+immobilized one. An EquilibriumError (not_converged: a numerical failure, 0.04 % of the grid in
+docs/validation.md) fails the hypothesis tests: no case of their range is documented as having no equilibrium.
+On every returned equilibrium the snow-induced motion resistance that the equations give (the force components,
+before the report's bound) is >= 0 (energy balance), or, where the printed equations give less, it is flagged
+and reported bounded at 0 (docs/model.md E6); the snow never grows deeper from one pass to the next.
 """
 import json
 import math
@@ -33,11 +34,18 @@ def _check_passes(res, load, depth):
         assert p.regime in ("snow", "ground")
         values = [v for v in p.to_json().values() if isinstance(v, float)]
         assert all(math.isfinite(v) for v in values)
-        assert p.motion_resistance - bare * load >= 0.0  # the invariant
+        # the invariant on what the equations give, not on the bounded report (which a clamp keeps >= F_r0):
+        # the snow-induced part from the force components, and the flag exactly where it is negative
+        c = p.components
+        snow_part = -(c["compression_Fy_N"] + c["flow_shear_Fy_N"] + c["flow_Fy_N"])
+        assert c["internal_Fy_N"] == pytest.approx(-bare * load, rel=1e-12)
+        assert c["unbounded_motion_resistance_N"] == pytest.approx(snow_part + bare * load, rel=1e-9, abs=1e-9 * load)
         if "motion_resistance_bounded" in p.flags:
-            assert p.components["unbounded_motion_resistance_N"] < bare * load
+            assert snow_part < 0.0 and p.motion_resistance == pytest.approx(bare * load, rel=1e-12)
         else:
+            assert snow_part >= -1e-9 * load
             assert p.motion_resistance == pytest.approx(-p.horizontal_force, rel=1e-12)
+            assert p.motion_resistance == pytest.approx(snow_part + bare * load, rel=1e-9, abs=1e-9 * load)
         if "discontinuity" not in p.flags:
             assert abs(p.residual_force) <= 1.0001e-6 * load
             assert abs(p.residual_torque) <= 1.0001e-6 * load * res.tyre.radius
@@ -55,11 +63,7 @@ def test_every_valid_case_is_answered_and_physical(name, log_depth, log_load, st
     snow = sw.snow_types[name]
     snow = snow.replace(pressure_sinkage=snow.pressure_sinkage.scaled(strength))
     depth, load = min(math.exp(log_depth), 5.0), min(math.exp(log_load), 1.3e5)
-    try:
-        res = sw.solve_passes(snow=snow, depth=depth, load=load, passes=3)
-    except sw.EquilibriumError as exc:  # a numerical failure: typed, with diagnostics
-        assert exc.kind == "not_converged" and exc.diagnostics is not None
-        return
+    res = sw.solve_passes(snow=snow, depth=depth, load=load, passes=3)  # an EquilibriumError fails the case
     _check_passes(res, load, depth)
 
 
@@ -68,11 +72,7 @@ def test_every_valid_case_is_answered_and_physical(name, log_depth, log_load, st
        depth=st.floats(0.005, 0.2), load=st.floats(100.0, 3000.0))
 def test_the_issue_grid_range(name, depth, load):
     """The range of the issue-17 grid (M1-M6, 5-200 mm, 100-3000 N, six passes)."""
-    try:
-        res = sw.solve_passes(snow=name, depth=depth, load=load, passes=6)
-    except sw.EquilibriumError as exc:
-        assert exc.kind == "not_converged"
-        return
+    res = sw.solve_passes(snow=name, depth=depth, load=load, passes=6)  # an EquilibriumError fails the case
     _check_passes(res, load, depth)
 
 

@@ -161,7 +161,11 @@ def test_force_balance_and_motion_resistance_bookkeeping(m1):
         assert p.horizontal_force == pytest.approx(c["compression_Fy_N"] + c["flow_shear_Fy_N"] + c["flow_Fy_N"]
                                                    + c["internal_Fy_N"])
         assert c["internal_Fy_N"] == pytest.approx(-0.04 * 1300.0)
-        assert p.motion_resistance_coefficient >= 0.04
+        # the snow-induced part from the components (not the reported value, which a clamp keeps >= 0.04 W):
+        # M1 0.15 m resists on every pass, unbounded (docs/model.md E6 bounds only shallow wet snow)
+        snow_part = -(c["compression_Fy_N"] + c["flow_shear_Fy_N"] + c["flow_Fy_N"])
+        assert snow_part > 0.0 and "motion_resistance_bounded" not in p.flags
+        assert p.motion_resistance_coefficient == pytest.approx(0.04 + snow_part / 1300.0, rel=1e-9)
         assert p.final_length == pytest.approx(p.depth - p.sinkage)
 
 

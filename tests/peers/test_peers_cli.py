@@ -34,6 +34,17 @@ def test_compare_csv_and_bekker_log_law(capsys, tmp_path):
     lines = out.read_text().splitlines()
     assert lines[0].startswith("name,sinkage_m,motion_resistance_coefficient")
     assert len(lines) == 4
+    # the bekker-wong row is Wong's log law of Eq. 30 (the dissertation's M6 plates), not the default US set
+    import csv
+
+    from snowwheel import resolve_snow, resolve_tyre
+    from snowwheel.peers.bekker_wong import bekker_wong_predict
+    m6, tyre = resolve_snow("M6"), resolve_tyre("trelleborg-4.00-8")
+    row = next(r for r in csv.DictReader(lines) if r["name"] == "bekker-wong")
+    log = bekker_wong_predict(snow=m6, tyre=tyre, load=1300.0, depth=0.15, law="wong-log")
+    us = bekker_wong_predict(snow=m6, tyre=tyre, load=1300.0, depth=0.15, law="us")
+    assert float(row["sinkage_m"]) == pytest.approx(log.sinkage, rel=1e-9)
+    assert abs(log.sinkage - us.sinkage) > 0.05 * log.sinkage   # the two laws differ: the option is read
 
 
 @pytest.mark.parametrize("argv", [["compare", "--snow", "M9"], ["compare", "--snow", "M1", "--depth", "-1"],

@@ -75,10 +75,13 @@ def test_monte_carlo_on_the_model_counts_and_shrinks():
     for res in (full, half):
         assert res.successes + sum(res.failures.values()) == 30
         assert res.successes >= 20
-    for out in ("sinkage", "mu_r"):
+    nominal = sw.solve_passes(snow="M1", depth=0.15, passes=2).passes[0]
+    for out, value in (("sinkage", nominal.sinkage), ("mu_r", nominal.motion_resistance_coefficient)):
         lo, med, hi = full.interval(1, out)
         lo2, med2, hi2 = half.interval(1, out)
-        assert lo <= med <= hi
+        # the samples scatter about the nominal case: a spread, and the nominal answer inside both intervals
+        assert lo < hi and lo2 < hi2
+        assert lo < value < hi and lo2 < value < hi2, (out, lo, value, hi)
         assert hi2 - lo2 < hi - lo
 
 

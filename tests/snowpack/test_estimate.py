@@ -204,10 +204,10 @@ def test_any_valid_pit_gives_a_valid_snow_or_names_the_water(rho, grain, wet, hh
     if theta * 1000.0 / rho > 0.30:   # more water than the SnowType range allows: one line naming it
         with pytest.raises(InputError, match="water_content"):
             estimate_snow(density=rho, wetness=wet, grain_type=grain, grain_size=gs, hand_hardness=hh, warn=False)
-        return
-    s = estimate_snow(density=rho, wetness=wet, grain_type=grain, grain_size=gs, hand_hardness=hh, warn=False)
-    ps = s.pressure_sinkage
-    assert ps.z_w[1] < ps.z_w[0] <= ps.test_depth and ps.plate_radius > 0
-    assert 0 < s.shear.pieces[0].phi < math.pi / 2 and s.shear.pieces[0].cohesion >= 0
-    assert all(math.isfinite(v) and v >= 0 for v in s.provenance["p_w_se"] + s.provenance["z_w_se"])
-    assert SnowType.from_dict(s.name, s.to_dict()) == s
+    else:
+        s = estimate_snow(density=rho, wetness=wet, grain_type=grain, grain_size=gs, hand_hardness=hh, warn=False)
+        ps = s.pressure_sinkage
+        assert ps.z_w[1] < ps.z_w[0] <= ps.test_depth and ps.plate_radius > 0
+        assert 0 < s.shear.pieces[0].phi < math.pi / 2 and s.shear.pieces[0].cohesion >= 0
+        assert all(math.isfinite(v) and v >= 0 for v in s.provenance["p_w_se"] + s.provenance["z_w_se"])
+        assert SnowType.from_dict(s.name, s.to_dict()) == s

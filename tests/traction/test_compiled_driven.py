@@ -1,10 +1,11 @@
-"""The compiled driven wheel at slip (traction.compiled) against the Python root finding it replaced.
+"""The compiled driven wheel at slip (traction.compiled) against an independent root finding.
 
-The reference below is traction.driven._solve_at_slip as it was before the compiled path (commit 431889c),
-with the near-top check added since (a wheel the deepest sinkage does not carry goes to the ground only where
-none of the sinkages traction.compiled.top_sinkages checks carries it):
-the same scan of F_z - W on 16 log-spaced sinkages, refined by scipy.optimize.brentq, each force a Python
-call into the force kernel. Both must give the same regime and the same sinkage to the solver tolerance.
+The reference below scans F_z - W densely, on DENSE = 400 log-spaced sinkages from 1e-3 z_max to the deepest
+admissible sinkage z_max (a step of 1.7 % of the sinkage), each force a Python call into the force kernel, and
+takes the shallowest sinkage that carries the load: the sign change before it refined by scipy.optimize.brentq.
+Where no sinkage of the scan carries the load the wheel goes to the ground (snow no deeper than r_d) or is
+immobilized. It uses nothing of the compiled wheel's search (its log-spaced scan, the near-top sinkages of
+traction.compiled.top_sinkages, its Brent): both must give the same regime and the same sinkage.
 """
 import math
 
@@ -19,32 +20,24 @@ from snowwheel.traction import compiled as Cp
 from snowwheel.traction.driven import _solve_at_slip, buried, prepare
 
 RTOL = SolverOptions().rtol
+DENSE = 400
 
 
 def reference(ps, tyre, load, state, slip, options):
-    """(regime, sinkage) by the Python algorithm of commit 431889c; ('error', kind) where it raised."""
+    """(regime, sinkage) by a dense scan of F_z - W in sinkage; ('error', kind) where no root can be had."""
     zmax = ps.zmax
     if buried(state.depth, tyre):
         return "immobilized", math.nan
-    f_max = ps.forces(zmax, slip)[Lay.O_FZ] - load
-    if f_max < 0.0:
-        # since the driven wheel's E3 reading: the shallowest of the near-top sinkages that carries the load
-        carried = [z for z in Cp.top_sinkages(zmax) if ps.forces(z, slip)[Lay.O_FZ] - load >= 0.0]
-        if not carried:
-            return ("immobilized", zmax) if state.depth > tyre.deflected_radius else ("ground", zmax)
-        zmax, f_max = carried[0], ps.forces(carried[0], slip)[Lay.O_FZ] - load
-    zs = zmax * np.geomspace(1e-3, 1.0, 16)
-    if ps.forces(zs[0], slip)[Lay.O_FZ] - load >= 0.0:
-        return "error", "no_load_balance"
-    z_lo = zs[0]
-    for z in zs[1:]:
-        f = f_max if z == zmax else ps.forces(z, slip)[Lay.O_FZ] - load
-        if f >= 0.0:
-            z_hi = z
-            break
-        z_lo = z
+    zs = zmax * np.geomspace(1e-3, 1.0, DENSE)
     fz = lambda x: ps.forces(x, slip)[Lay.O_FZ] - load  # noqa: E731
-    z = brentq(fz, z_lo, z_hi, xtol=1e-15, rtol=1e-15, maxiter=200)
+    f = np.array([fz(z) for z in zs])
+    carried = np.flatnonzero(f >= 0.0)
+    if carried.size == 0:
+        return ("immobilized", zmax) if state.depth > tyre.deflected_radius else ("ground", zmax)
+    j = int(carried[0])
+    if j == 0:
+        return "error", "no_load_balance"
+    z = brentq(fz, zs[j - 1], zs[j], xtol=1e-15, rtol=1e-15, maxiter=200)
     return "snow", z  # at a jump of F_z across W too (E3): Brent's bracket collapses on the jump
 
 
@@ -63,7 +56,7 @@ SLIPS = (-0.3, -0.05, 0.0, 0.03, 0.06, 0.1, 0.2, 0.5, 0.8)
 
 
 @pytest.mark.parametrize("snow,tyre,load,state", _states(), ids=lambda v: str(getattr(v, "depth", v)))
-def test_compiled_root_equals_the_python_root_finding(snow, tyre, load, state):
+def test_compiled_root_equals_a_dense_scan(snow, tyre, load, state):
     checked = 0
     for slip in SLIPS:
         ps, ty, w, opt = prepare(snow, tyre, load, 1.0, state, "none", None, slip)
@@ -77,8 +70,9 @@ def test_compiled_root_equals_the_python_root_finding(snow, tyre, load, state):
         assert d.regime == regime, slip
         if regime == "immobilized":
             continue
-        # the same bracket refined to the last bits by two Brent implementations: the same root
-        assert abs(d.sinkage - z_ref) <= 1e-9 * z_ref, slip
+        # the same root: the compiled one meets |F_z - W| <= rtol W, and |dF_z/dz| z >= W / 5 on the grids
+        # measured (docs/model.md), so the sinkages agree to 5 rtol relative (a jump of F_z: to the bracket's end)
+        assert abs(d.sinkage - z_ref) <= 5 * RTOL * z_ref, (slip, d.sinkage, z_ref)
         if regime == "snow" and not d.discontinuity:
             assert abs(d.vertical_force - w) <= RTOL * w
         checked += 1

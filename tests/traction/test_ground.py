@@ -115,31 +115,30 @@ def test_brixius_binds_at_low_slip():
 
 
 def test_compiled_machine_and_python_wheel_agree_where_the_snow_bound_binds():
-    # forwarder-8w in M3 0.4 m: axles 2-4 in the ground regime. At i = 0.3 Brixius gives 0.88 (1 - e^-2.25)
-    # = 0.7872 at the firm-surface end, above M3's bound tan(0.426) = 0.4538 (zero-cohesion Coulomb: the same
-    # at every sigma_g), so the bound sets the ground's traction. The compiled machine (machine_at_slip ->
-    # ground_pull) and the Python wheel of tests/machines/reference_drive.py (solve_driven -> ground_forces)
-    # give the same net pull (within 1e-6 of the weight, the solvers' tolerance).
-    import importlib
+    # forwarder-8w in M3 0.4 m: axles 2-4 in the ground regime. At i = 0.2 Brixius gives 0.88 (1 - e^-1.5)
+    # = 0.6836 at the firm-surface end, above M3's bound tan(0.426) = 0.4538 (zero-cohesion Coulomb: the same
+    # at every sigma_g), so the bound sets the ground's traction. The machine (drive: the compiled chain,
+    # machine_at_slip -> ground_pull) with a drawbar load equal to the net pull that the wheels solved one by one
+    # give at i = 0.2 (tests/machines/brute_drive.py: solve_driven -> ground_forces per axle in its rut) runs at
+    # i = 0.2, to the solvers' tolerance over the net pull's slope there (the net rises up to i = 0.25).
     import sys
     from pathlib import Path
 
-    from snowwheel.errors import UnknownNameError
-    from snowwheel.machines import resolve_machine
-    from snowwheel.passes.run import SolverOptions
+    from snowwheel.machines import drive, resolve_machine
 
     sys.path.insert(0, str(Path(__file__).parents[1] / "machines"))
-    reference = importlib.import_module("reference_drive")
-    D = importlib.import_module("snowwheel.machines.drive")
+    import brute_drive as brute
+
     m = resolve_machine("forwarder-8w")
-    try:
-        tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
-    except UnknownNameError:
-        pytest.skip("forwarder-8w's tyre does not resolve here (size markings need the tyre catalogue)")
-    assert ground_traction_ratios(0.3, 1e12)[0] == pytest.approx(0.787249, abs=2e-6)
+    assert ground_traction_ratios(0.2, 1e12)[0] == pytest.approx(0.683646, abs=2e-6)
     assert math.tan(0.426) == pytest.approx(0.453789, abs=2e-6)
-    snow, opt = resolve_snow("M3"), SolverOptions()
-    new = D._Chain(m, snow, 0.4, 0.0, m.speed, opt, 0.0, {}, None, D._Count(), D._Guesses(len(m.axles)), tyres)
-    old = reference._Chain(m, snow, 0.4, 0.0, m.speed, opt)
-    assert [r.regime for r in old.run(0.3)] == ["snow", "ground", "ground", "ground"]
-    assert new.net(0.3) == pytest.approx(old.net(0.3), abs=1e-6 * m.weight)
+    wheels = brute.Chain("forwarder-8w", "M3", 0.4)
+    assert [a.regime for a in wheels.run(0.2)] == ["snow", "ground", "ground", "ground"]
+    pull = wheels.net(0.2)
+    slope = (wheels.net(0.21) - wheels.net(0.19)) / 0.02          # N per unit slip, > 0 below the largest pull
+    # 0.2 is the first crossing of the drawbar load: the net is below it at every slip of the grid before
+    assert slope > 0.0 and all(wheels.net(s) < pull for s in brute.SLIPS[::4] if s < 0.2)
+    res = drive("forwarder-8w", snow="M3", depth=0.4, drawbar_load=pull)
+    assert res.verdict == "go" and [a.regime for a in res.axles] == ["snow", "ground", "ground", "ground"]
+    assert res.slip == pytest.approx(0.2, abs=1e-5 * m.weight / slope + 1e-6)
+    assert sum(a.drawbar_pull for a in res.axles) == pytest.approx(pull, abs=1e-5 * m.weight)

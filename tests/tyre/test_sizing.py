@@ -3,6 +3,7 @@ parameters, and the check of a tyre derived from its size against the measured 4
 import math
 import warnings
 
+import pint
 import pytest
 
 import snowwheel as sw
@@ -119,7 +120,6 @@ def test_explicit_dimensions_and_units():
         assert getattr(a, k) == pytest.approx(getattr(b, k), rel=1e-12)
     assert a.radius_over_lugs == 0.38 and a.section_width == pytest.approx(0.235, rel=1e-12)
     assert "assumed" in a.sources["section_height"]
-    pint = pytest.importorskip("pint")
     u = pint.UnitRegistry()
     c = tyre_from_size(diameter=0.76 * u.m, width=23.5 * u.cm, inflation=1.8 * u.bar, load=6.8 * u.kN,
                        construction="radial", lugs="block")

@@ -69,7 +69,11 @@ def test_a_forest_tyre_in_snow_answers():
     d = json.loads(run("passes", "--snow", "M3", "--depth", "0.4", "--tyre", "710/45-26.5", "--load", "40kN",
                        "--format", "json").stdout)
     assert d["tyre"] == "710/45-26.5" and d["load_N"] == 40e3 and len(d["passes"]) == 6
+    # r_d = 0.548 m > 0.4 m: the snow under full sinkage does not carry 40 kN, so the wheel sinks through the
+    # whole layer to the ground (sinkage = the depth), which carries the rest of the load; so on every pass
+    assert [p["regime"] for p in d["passes"]] == ["ground"] * 6
     p1 = d["passes"][0]
-    assert p1["regime"] in ("snow", "ground", "immobilized")
-    if p1["regime"] != "immobilized":
-        assert p1["vertical_force_N"] + p1["ground_force_N"] == pytest.approx(40e3, rel=1e-5)
+    assert p1["sinkage_m"] == pytest.approx(0.4, rel=1e-9)
+    assert 0.0 < p1["ground_force_N"] < 40e3 and 0.0 < p1["vertical_force_N"] < 40e3
+    for p in d["passes"]:
+        assert p["vertical_force_N"] + p["ground_force_N"] == pytest.approx(40e3, rel=1e-5)

@@ -27,12 +27,41 @@ def test_plot_contact_svg(tmp_path, capsys):
     assert "<svg" in text and "M1" in text
 
 
-def test_plot_passes_png_several_snows(tmp_path, capsys):
+def _series(ax):
+    """The labelled lines of an axes (matplotlib's own objects): label -> y data."""
+    return {ln.get_label(): ln.get_ydata() for ln in ax.get_lines() if not ln.get_label().startswith("_")}
+
+
+def test_plot_passes_png_several_snows(tmp_path, capsys, monkeypatch):
+    """The figure the command writes, read from matplotlib's objects: four panels with their quantities and
+    units, one series per snow in each, a legend naming the snows, and the plotted numbers those of
+    solve_passes for each snow."""
+    import snowwheel.viz as viz
+    drawn = []
+    real = viz.save_figure
+
+    def keep(fig, path, fmt=None):
+        drawn.append(fig)
+        return real(fig, path, fmt)
+    monkeypatch.setattr(viz, "save_figure", keep)
     out = tmp_path / "passes.png"
     code, _, _ = run(["plot", "passes", "--snow", "M1", "M5", "--depth", "0.15", "--passes", "2", "-o", str(out)],
                      capsys)
-    assert code == 0
-    assert out.read_bytes()[:4] == b"\x89PNG" and out.stat().st_size > 20_000
+    assert code == 0 and out.read_bytes()[:4] == b"\x89PNG"
+    [fig] = drawn
+    axes = fig.axes
+    assert len(axes) == 4
+    assert [u in ax.get_ylabel() for ax, u in zip(axes, ("(m)", "(m)", "(-)", "(-)"))] == [True] * 4
+    assert [ax.get_ylabel().split(" ")[0] for ax in axes] == ["sinkage", "final", "motion", "slip"]
+    assert [ax.get_xlabel() for ax in axes[2:]] == ["pass number", "pass number"]
+    legend = [t.get_text() for t in axes[0].get_legend().get_texts()]
+    assert legend[:2] == ["M1", "M5"]
+    for name in ("M1", "M5"):
+        res = sw.solve_passes(snow=name, depth=0.15, passes=2)
+        for ax, field in zip(axes, ("sinkage", "final_length", "motion_resistance_coefficient", "slip")):
+            series = _series(ax)
+            assert set(series) == {"M1", "M5"}, ax.get_ylabel()   # one series per snow
+            assert list(series[name]) == pytest.approx([getattr(p, field) for p in res.passes], rel=1e-9)
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -46,6 +75,16 @@ def test_plot_bad_input_one_line_exit_2(argv, needle, tmp_path, capsys, monkeypa
     code, _, err = run(argv, capsys)
     assert code == 2
     assert err.count("\n") == 1 and needle in err
+
+
+@pytest.mark.parametrize("kind", ["contact", "traction"])
+def test_plot_into_a_missing_folder_is_one_line_exit_2(kind, tmp_path, capsys):
+    """Every figure is written through _files.write_atomic after check_writable: a missing folder is bad input,
+    named before any solving (plot traction created the folder before, and exited 0)."""
+    out = tmp_path / "no-such-folder" / f"{kind}.png"
+    code, _, err = run(["plot", kind, "--snow", "M1", "--depth", "0.15", "-o", str(out)], capsys)
+    assert code == 2 and err.count("\n") == 1 and "does not exist" in err and str(out) in err
+    assert not out.parent.exists()
 
 
 def test_report_self_contained(tmp_path, capsys):

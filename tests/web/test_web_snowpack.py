@@ -64,9 +64,40 @@ def test_bad_snowpack_422_names_the_field(client, body, loc):
     assert loc in locs, locs
 
 
-def test_snowpack_figures(client):
+def test_snowpack_figures(client, monkeypatch):
+    """The figures the API draws, read from matplotlib's objects as they are rendered: the numbers they plot
+    are those /api/passes answers for the same request."""
+    import snowwheel.viz as viz
+    drawn = []
+    real = viz.figure_bytes
+
+    def keep(fig, fmt="svg"):
+        drawn.append(fig)
+        return real(fig, fmt)
+    monkeypatch.setattr(viz, "figure_bytes", keep)
+    api = client.post("/api/passes", json={"snowpack_toml": TWO_LAYERS, "passes": 2}).json()
+    m3 = client.post("/api/passes", json={"snow": "M3", "depth_m": api["depth_m"], "passes": 2}).json()
+    r = client.post("/api/figures/passes", json={"snowpack_toml": TWO_LAYERS, "passes": 2, "compare": ["M3"]})
+    assert r.status_code == 200 and r.headers["content-type"].startswith("image/svg+xml")
+    assert r.content.lstrip().startswith(b"<?xml") and b"<svg" in r.content
+    [fig] = drawn
+    panels = fig.axes
+    assert [u in ax.get_ylabel() for ax, u in zip(panels, ("(m)", "(m)", "(-)", "(-)"))] == [True] * 4
+    series = [[ln for ln in ax.get_lines() if not ln.get_label().startswith("_")] for ax in panels]
+    assert all(len(s) == 2 for s in series)                          # the snowpack and the snow compared
+    legend = [t.get_text() for t in panels[0].get_legend().get_texts()]
+    assert len(legend) >= 2 and "M3" in legend[1]
+    for ax_lines, key in zip(series, ("sinkage_m", "final_length_m", "motion_resistance_coefficient", "slip")):
+        assert list(ax_lines[0].get_xdata()) == [p["pass"] for p in api["passes"]]
+        assert list(ax_lines[0].get_ydata()) == pytest.approx([p[key] for p in api["passes"]], rel=1e-12)
+        assert list(ax_lines[1].get_ydata()) == pytest.approx([p[key] for p in m3["passes"]], rel=1e-12)
+    # the contact figure of pass 2: its side view's title carries that pass's slip and mu_r from the JSON
+    drawn.clear()
     r = client.post("/api/figures/contact", json={"snowpack_toml": TWO_LAYERS, "passes": 2, "pass_number": 2})
     assert r.status_code == 200 and b"<svg" in r.content
-    r = client.post("/api/figures/passes", json={"snowpack_toml": TWO_LAYERS, "passes": 2, "compare": ["M3"]})
-    assert r.status_code == 200 and b"<svg" in r.content
+    [fig] = drawn
+    p2 = api["passes"][1]
+    titles = " ".join(ax.get_title() for ax in fig.axes)
+    assert f"slip i = {p2['slip']:.3f}" in titles and f"= {p2['motion_resistance_coefficient']:.3f}" in titles
+    assert "pass 2" in fig.get_suptitle()
 

@@ -9,9 +9,7 @@ import csv
 import io
 import json
 import math
-import os
 import sys
-import tempfile
 from enum import Enum
 from pathlib import Path
 from typing import Optional
@@ -70,32 +68,16 @@ def _num(s: str):
         return s
 
 
-def _write_atomic(path: Path, write) -> Path:
-    """Write through a temporary file in the same folder, then rename: never a half-written file."""
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or Path("."), suffix=path.suffix, prefix=".tmp-")
-    os.close(fd)
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
 def _curve(snow, depth, load, speed, tyre, pass_number, tread_shear="none"):
     """The traction curve of a wheel on pass ``pass_number`` in a rut of towed passes ahead of it."""
-    from ..passes.run import SnowState, solve_passes
+    from ..passes.run import MAX_PASSES, SnowState, solve_passes
     from ..traction import traction_curve
     depth_m = to_si(_num(depth), "length", "depth")
     load_n = None if load is None else to_si(_num(load), "force", "load")
     speed_ms = None if speed is None else to_si(_num(speed), "speed", "speed")
-    if pass_number < 1 or pass_number > 100:
+    if pass_number < 1 or pass_number > MAX_PASSES:
         from ..errors import InputError
-        raise InputError("pass", pass_number, "an integer in [1, 100]")
+        raise InputError("pass", pass_number, f"an integer in [1, {MAX_PASSES}]")
     state = SnowState(depth=depth_m)
     if pass_number > 1:  # the rut the towed passes ahead leave
         ahead = solve_passes(snow=snow, tyre=tyre, load=load_n, speed=speed_ms, depth=depth_m,
@@ -136,12 +118,14 @@ def _plot_traction(snow: str = typer.Option("M1", "--snow", help="built-in snow 
                    peers: bool = typer.Option(True, "--peers/--no-peers",
                                               help="draw the peer models' curves (docs/traction.md, Peers)")):
     """The drawbar pull-slip curve of a driven wheel, with its maximum, the towed point and the peers."""
-    from ..viz._common import format_of
+    from .._files import check_writable, write_atomic
+    from ..viz._common import figure_bytes, format_of
     from ..viz.traction import traction_figure
     fmt = format_of(output)
+    check_writable(output, "output")  # before any solving, as plot contact / passes
     curve = _solve(_curve, snow, depth, load, speed, tyre, pass_number)
     fig = traction_figure(curve, _peers(snow, tyre, curve) if peers else None)
-    typer.echo(str(_write_atomic(output, lambda tmp: fig.savefig(tmp, format=fmt))))
+    typer.echo(str(write_atomic(output, figure_bytes(fig, fmt))))
 
 
 def _attach_plot(app: typer.Typer) -> None:

@@ -50,12 +50,6 @@ def pressure_normal(p, delta):
     return p * math.sin(delta)
 
 
-@kernel
-def pressure_tangential(p, delta):
-    """Eq. 43: p_tg = p cos(delta), Pa."""
-    return p * math.cos(delta)
-
-
 @leaf_kernel
 def shear_strength(p_n, table):
     """Eq. 74/75 piecewise as Table 10: rows (p_min, kind 0 = Coulomb / 1 = exponential, c1, c2), Pa."""
@@ -68,12 +62,6 @@ def shear_strength(p_n, table):
         t = table[k, 2] + p * table[k, 3]
         return t if t > 0.0 else 0.0
     return table[k, 2] * math.exp(table[k, 3] * p)
-
-
-@kernel
-def shear_limit_residual(p, delta, table):
-    """Eq. 44: tau_max(p_n) - |p_tg|; negative where the snow fails in shear, Pa."""
-    return shear_strength(pressure_normal(p, delta), table) - abs(pressure_tangential(p, delta))
 
 
 @kernel

@@ -1,8 +1,6 @@
 """Snow outside compression: flow resistance and shear in the flow region (Eq. 49-54)."""
 from __future__ import annotations
 
-import math
-
 from .._jit import kernel
 
 
@@ -10,18 +8,6 @@ from .._jit import kernel
 def flow_resistance_force(p_f, area):
     """Eq. 49: F_f = -p_f A_f, N (backwards)."""
     return -p_f * area
-
-
-@kernel
-def flow_normal_pressure(p_f, beta):
-    """Eq. 50: p_fn = p_f sin(beta), Pa."""
-    return p_f * math.sin(beta)
-
-
-@kernel
-def flow_tangential_pressure(p_f, beta):
-    """Eq. 51: p_ftg = p_f cos(beta), Pa."""
-    return p_f * math.cos(beta)
 
 
 @kernel

@@ -10,6 +10,7 @@ from importlib import resources
 from pathlib import Path
 
 from ..errors import InputError, UnknownNameError
+from ..passes.run import MAX_SPEED
 from ..units import to_si
 
 G = 9.80665  # standard gravity, m/s2
@@ -109,7 +110,7 @@ class Machine:
             raise InputError("name", name, "a non-empty string", source)
         mass = _quantity(d, "mass", _mass, 1.0, 2e5, "kg", source)
         clearance = _quantity(d, "ground_clearance", lambda v, f, s: to_si(v, "length", f, s), 0.0, 3.0, "m", source)
-        speed = _quantity(d, "speed", lambda v, f, s: to_si(v, "speed", f, s), 0.0, 30.0, "m/s", source,
+        speed = _quantity(d, "speed", lambda v, f, s: to_si(v, "speed", f, s), 0.0, MAX_SPEED, "m/s", source,
                           lo_open=True)
         raw = d.get("axle")
         if not isinstance(raw, list) or not raw or not all(isinstance(a, dict) for a in raw):

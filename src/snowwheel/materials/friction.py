@@ -30,6 +30,16 @@ def friction_b_mu(water_content: float, density: float) -> float:
     return P_MU2 * math.exp(P_MU3 * density * 100.0 * water_content)
 
 
+def friction_a_mu_slope(water_content: float) -> float:
+    """Eq. 77 differentiated: d a_mu / d w = a_mu p_mu1 100, per unit mass fraction (the estimate's spread)."""
+    return friction_a_mu(water_content) * P_MU1 * 100.0
+
+
+def friction_b_mu_slope(water_content: float, density: float) -> float:
+    """Eq. 78 differentiated at fixed density: d b_mu / d w = b_mu p_mu3 rho 100, 1/Pa per unit mass fraction."""
+    return friction_b_mu(water_content, density) * P_MU3 * density * 100.0
+
+
 @dataclass(frozen=True, kw_only=True)
 class ExponentialFriction:
     """Friction coefficient declining exponentially with normal pressure, Eq. 76."""

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from .._files import write_figure
 from ..materials.pressure_sinkage import wong_pressure
 from .fit import LabFit
 from .flow import FlowFit, flow_pressure
@@ -122,6 +123,5 @@ def save_figures(lab: LabFit, folder: str | Path, fmt: str = "png") -> list[Path
     paths = []
     for name, fig in figs.items():
         p = out / f"{lab.snow.name}-{name}.{fmt}"
-        fig.savefig(p, dpi=130)
-        paths.append(p)
+        paths.append(write_figure(p, fig, fmt, dpi=130))
     return paths

@@ -21,8 +21,13 @@ from ..tyre.tyre import Tyre, resolve_tyre
 from ..units import optional_si, to_si
 
 MAX_PASSES = 100
+"""Most passes solved in one call (solve_passes, the scenario files, the CLI)."""
 MAX_DEPTH = 5.0
 """Deepest snow accepted, m: deeper than r_d + r is a valid question (the answer is "immobilized")."""
+MAX_SPEED = 30.0
+"""Fastest speed accepted, m/s."""
+MAX_CARRIED_COMPRESSION = 10.0
+"""Largest compression a state carries in from the passes before it (s_cop, Eq. 61), m."""
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -285,7 +290,7 @@ def case_limits(tyre: Tyre) -> dict[str, tuple[float, float, str]]:
     """The allowed range of each case input for ``tyre``: field -> (lo, hi, unit), lo excluded, hi included.
     The one place the ranges come from (solve_passes, the CLI's messages and the web schema read it)."""
     tyre = resolve_tyre(tyre)
-    return {"load": (0.0, 100.0 * tyre.nominal_load, "N"), "speed": (0.0, 30.0, "m/s"),
+    return {"load": (0.0, 100.0 * tyre.nominal_load, "N"), "speed": (0.0, MAX_SPEED, "m/s"),
             "depth": (0.0, MAX_DEPTH, "m")}
 
 
@@ -336,7 +341,7 @@ def solve_pass(*, snow: SnowType, tyre: Tyre, load: float, speed: float, state: 
     tyre = resolve_tyre(tyre)
     load, speed = to_si(load, "force", "load"), to_si(speed, "speed", "speed")   # SI floats or pint quantities
     _check_case(tyre, load, speed, state.depth)
-    check_range("carried_compression", state.carried_compression, 0.0, 10.0, unit="m")
+    check_range("carried_compression", state.carried_compression, 0.0, MAX_CARRIED_COMPRESSION, unit="m")
     if state.pass_number < 1:
         raise InputError("pass_number", state.pass_number, "an integer >= 1")
     prm, table = pack_parameters(snow=snow, tyre=tyre, load=load, speed=speed, depth=state.depth,

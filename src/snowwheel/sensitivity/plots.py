@@ -3,6 +3,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .._files import write_figure
+
 LABELS = {"compressive_strength": "p-z (compressive strength)", "shear_strength": "tau (shear strength)",
           "water_content": "w (free water content)", "density": "rho (density)",
           "rolling_radius": "r_0 (rolling radius)", "tyre_deflection": "d_t (tyre deflection)",
@@ -45,5 +47,5 @@ def tornado_chart(result, output: str = "sinkage", path: str | Path | None = Non
     ax.legend(loc="lower right")
     fig.tight_layout()
     if path is not None:
-        fig.savefig(Path(path))
+        write_figure(Path(path), fig)
     return fig

@@ -15,7 +15,8 @@ from typing import Any
 from .._validate import check_range
 from ..errors import InputError
 from ..materials.flow import GeneralFlowResistance
-from ..materials.friction import P_MU1, P_MU3, ExponentialFriction, friction_a_mu, friction_b_mu
+from ..materials.friction import ExponentialFriction, friction_a_mu, friction_a_mu_slope, friction_b_mu, \
+    friction_b_mu_slope
 from ..materials.pressure_sinkage import WongCycloidalPressure
 from ..materials.shear import CoulombShear, PiecewiseShear
 from ..materials.snow import DENSITY_RANGE, SnowType
@@ -261,8 +262,8 @@ def estimate_snow(*, density: float | str | None = None, density_fork: float | s
     shear = _shear(rel, rho_s, rho_s_sd, grain)
     # --- friction (Eq. 77-78) with the water content's spread; flow (Eq. 79, Table 12)
     a_mu, b_mu = friction_a_mu(w), friction_b_mu(w, rho)
-    a_se = abs(a_mu * P_MU1 * 100.0) * w_sd if w_sd else None
-    b_se = abs(b_mu * P_MU3 * rho * 100.0) * w_sd if w_sd else None
+    a_se = abs(friction_a_mu_slope(w)) * w_sd if w_sd else None
+    b_se = abs(friction_b_mu_slope(w, rho)) * w_sd if w_sd else None
     friction = ExponentialFriction(a_mu=a_mu, b_mu=b_mu, a_mu_se=a_se, b_mu_se=b_se)
     # --- out of the data
     mech = _outside("density_mechanics", rho_s)

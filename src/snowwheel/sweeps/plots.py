@@ -8,6 +8,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .._files import write_figure
 from ..errors import InputError
 from .store import open_results
 
@@ -153,8 +154,7 @@ def plot_sweep(results: Any, output: str | os.PathLike, *, traction_limit: float
                    fontsize=9, frameon=False)
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
-    return out
+    return write_figure(out, fig, dpi=dpi)
 
 
 # -- go / no-go maps of a machine sweep ------------------------------------------------------------------------
@@ -243,5 +243,4 @@ def plot_go_no_go(results: Any, output: str | os.PathLike, *, x: str | None = No
     fig = go_no_go_figure(results, x=x, y=y, facet=facet, select=select)
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=dpi)
-    return out
+    return write_figure(out, fig, dpi=dpi)

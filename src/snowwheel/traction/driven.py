@@ -27,7 +27,7 @@ from ..forces.resultants import evaluate
 from ..kinematics.cycloid import advance_per_radian
 from ..materials.catalogue import resolve_snow
 from ..materials.snow import SnowType
-from ..passes.run import SnowState, SolverOptions, depth_adjustment
+from ..passes.run import MAX_CARRIED_COMPRESSION, SnowState, SolverOptions, case_limits, depth_adjustment
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
 from ..solver.pack import TRACTION_LIMITS, pack_parameters
@@ -167,10 +167,11 @@ class _Pass:
 
 
 def _check(tyre: Tyre, load: float, speed: float, state: SnowState, slip: float | None) -> None:
-    check_range("load", load, 0.0, 100.0 * tyre.nominal_load, lo_open=True, unit="N")
-    check_range("speed", speed, 0.0, 30.0, lo_open=True, unit="m/s")
-    check_range("depth", state.depth, 0.0, 5.0, lo_open=True, unit="m")
-    check_range("carried_compression", state.carried_compression, 0.0, 10.0, unit="m")
+    limits = case_limits(tyre)   # the model's ranges, the one place they are defined
+    for name, value in (("load", load), ("speed", speed), ("depth", state.depth)):
+        lo, hi, unit = limits[name]
+        check_range(name, value, lo, hi, lo_open=True, unit=unit)
+    check_range("carried_compression", state.carried_compression, 0.0, MAX_CARRIED_COMPRESSION, unit="m")
     if slip is not None:
         check_range("slip", slip, -SLIP_MAX, SLIP_MAX, lo_open=True, hi_open=True)
 

@@ -12,6 +12,7 @@ matplotlib.use("Agg", force=False)
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from .._files import write_figure  # noqa: E402
 from ..errors import InputError  # noqa: E402
 
 FORMATS = ("png", "svg", "pdf")
@@ -38,8 +39,7 @@ def save_figure(fig: Figure, path: str | os.PathLike, fmt: str | None = None) ->
     p = Path(path)
     if p.parent and not p.parent.exists():
         p.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(p, format=f)
-    return p
+    return write_figure(p, fig, f)
 
 
 def figure_bytes(fig: Figure, fmt: str = "svg") -> bytes:

@@ -1,7 +1,7 @@
-"""REFERENCE for tests/machines/test_fast_drive.py: src/snowwheel/machines/drive.py as of commit 431889c (the
-slip walk of 26 slips, bisection to 1e-6, bounded maximisation, Brent over grade), verbatim but for absolute
-imports. Its driven wheels go through traction.solve_driven, whose root finding
-tests/traction/test_compiled_driven.py checks against the Python one of that commit.
+"""The OLD implementation timed by benchmarks/bench_drive.py (not a test oracle: the tests check drive against
+the independent brute-force search of tests/machines/brute_drive.py): src/snowwheel/machines/drive.py as of
+commit 431889c (the slip walk of 26 slips, bisection to 1e-6, bounded maximisation, Brent over grade),
+verbatim but for absolute imports. Its driven wheels go through traction.solve_driven.
 
 The machine in snow: each axle a pass in its rut, the driven axles at one slip (a locked driveline), the
 longitudinal equilibrium, and the verdict go / no-go with its reason and margin (docs/machines.md)."""
