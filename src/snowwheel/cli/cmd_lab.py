@@ -149,7 +149,7 @@ def fit_cmd(folder: Path = typer.Argument(..., help="Lab folder: snow.toml, plat
     if output is not None:
         written.append(lab.snow.to_toml(output))
     if plots is not None:
-        from ..measurements.plots import save_figures
+        from ..viz.lab import save_figures
         written.extend(save_figures(lab, plots, plot_format))
     if fmt == "json":
         typer.echo(json.dumps({"snow": lab.snow.to_dict(), "notes": list(lab.notes),

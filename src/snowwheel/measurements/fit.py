@@ -1,7 +1,7 @@
 """A lab folder of raw measurements -> every fit -> one SnowType (the snow file the model runs on).
 
 Folder layout and units: docs/measurements.md. Nothing here prints or plots; the CLI
-(cli/cmd_lab.py) prints the tables and measurements/plots.py draws the figures.
+(cli/cmd_lab.py) prints the tables and viz/lab.py draws the figures.
 """
 from __future__ import annotations
 

@@ -11,11 +11,11 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..materials.pressure_sinkage import wong_pressure
-from .fit import LabFit
-from .flow import FlowFit, flow_pressure
-from .friction import friction_coefficient
-from .plate import PressureSinkageFit
-from .shear import ShearStrengthFit, oida_shear
+from ..measurements.fit import LabFit
+from ..measurements.flow import FlowFit, flow_pressure
+from ..measurements.friction import friction_coefficient
+from ..measurements.plate import PressureSinkageFit
+from ..measurements.shear import ShearStrengthFit, oida_shear
 
 FORMATS = ("png", "svg")
 
