@@ -3,7 +3,6 @@
 Fast tests use maps.synthetic (a closed form, not the model) so that the machinery is checked in seconds; the
 full model runs in the slow test at the end."""
 import json
-import math
 import os
 import signal
 import subprocess
@@ -196,7 +195,10 @@ def test_full_model_map_of_the_example(tmp_path):
     assert s.counts["go"] > 0 and s.counts["no-go"] > 0 and s.counts["bad"] == 12
     e = s.error_check
     assert s.table_solves < 200 and e["sampled"] == 6
-    assert e["verdict_agreement"] >= 5 / 6 and math.isfinite(e["max_spare_error_of_load"])   # at most one differs
+    # every sampled verdict the full model's (docs/maps.md: the example grid meets the target), and the spare pull
+    # within the target's 2 % of the weight wherever both give one
+    assert e["verdict_agreement"] == 1.0 and e["disagreements"] == [], e["disagreements"]
+    assert e["spare_compared"] > 0 and e["max_spare_error_of_load"] <= 0.02
 
 
 def test_adaptive_table_stops_where_the_model_is_linear_or_at_the_cap():

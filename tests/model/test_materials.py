@@ -118,3 +118,16 @@ def test_snow_file_round_trip_and_errors(tmp_path):
         SnowType.from_toml(bad)
     with pytest.raises(InputError, match="z_w"):
         WongCycloidalPressure(plate_radii=(0.035, 0.055), p_w=(50e3, 30e3), z_w=(0.10, 0.12))
+
+
+def test_the_friction_slopes_are_the_derivatives_of_eq_77_78():
+    """materials.friction's d a_mu / d w and d b_mu / d w (the snow estimate's spread of a_mu, b_mu) against
+    central differences of Eq. 77 and 78 themselves, over the data's range (1-9.8 %wgt, 223-491 kg/m3)."""
+    from snowwheel.materials.friction import friction_a_mu, friction_a_mu_slope, friction_b_mu, friction_b_mu_slope
+    h = 1e-6
+    for w in (0.01, 0.05, 0.098):
+        fd = (friction_a_mu(w + h) - friction_a_mu(w - h)) / (2 * h)
+        assert friction_a_mu_slope(w) == pytest.approx(fd, rel=1e-6)
+        for rho in (223.0, 350.0, 491.0):
+            fd = (friction_b_mu(w + h, rho) - friction_b_mu(w - h, rho)) / (2 * h)
+            assert friction_b_mu_slope(w, rho) == pytest.approx(fd, rel=1e-6)
