@@ -42,8 +42,9 @@ def test_drive_agrees_with_a_brute_force_search(machine, snow, depth, grade, ste
         assert new.reason.startswith(f"axle {len(ref.axles)} ")
     assert [a.regime for a in new.axles] == [a.regime for a in ref.axles]
     if ref.verdict == "go":
-        # the operating slip: the grid's bracket (0.005) placed by linear interpolation
-        assert new.slip == pytest.approx(ref.slip, abs=brute.SLIP_STEP)
+        # the operating slip: the grid's bracket (0.005) placed by linear interpolation, within a fifth of the
+        # step where the net pull is smooth across it (measured: 5e-5 at most)
+        assert new.slip == pytest.approx(ref.slip, abs=brute.SLIP_STEP / 5)
         assert new.clearance_margin == pytest.approx(ref.clearance_margin, abs=1e-3)
     if math.isfinite(ref.spare):
         # the largest net pull: the grid's maximum is below the true one by at most spare_error; drive's (26
