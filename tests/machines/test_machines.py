@@ -12,6 +12,7 @@ from snowwheel.machines import Machine, builtin_names, drive, parse_grade, resol
 from snowwheel.machines.machine import G
 from snowwheel.passes.run import SnowState, solve_passes
 from snowwheel.traction.driven import solve_driven
+from snowwheel.traction.ground import load_ground
 from snowwheel.tyre.tyre import resolve_tyre
 
 DATA = Path(__file__).parent / "data"
@@ -316,3 +317,7 @@ def test_a_driven_axle_pulling_more_than_its_load_is_noted():
     assert alone.regime == "ground" and alone.drawbar_pull > load
     assert note.startswith(f"axle 1 pulls {alone.drawbar_pull / load:.2f} times its load")
     assert "ground regime" in note and "cone index 5 MPa" in note and "Table 10" in note
+    # the note's numbers are read from the data it quotes: Brixius's c1 and the cone index of traction/data/ground.toml
+    ground = load_ground()
+    assert f"at most {ground.c1:g} of the load it carries" in note
+    assert f"cone index {ground.cone_index / 1e6:g} MPa" in note
