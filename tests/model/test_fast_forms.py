@@ -8,6 +8,7 @@ import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
+from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
 from snowwheel.forces.quadrature import FIRST_PASS_ORDER
 from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule as quadrature_rule
@@ -76,14 +77,14 @@ def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
     for _ in range(40):
         prm, geo, slip = _case(rng, True)
         nodes = np.linspace(geo[0], geo[1], 6 * 8 + 1)  # about the spacing of the scan's 8-point panels
-        s_total = RS.arc_length(geo[0], geo[1], slip, prm, geo, RS.RX, RS.RW)
+        s_total = RS.arc_length(geo[0], geo[1], slip, prm, geo, RX, RW)
         for a, b in zip(nodes[:-1], nodes[1:]):
-            s_b = RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW)
+            s_b = RS.arc_length(a, b, slip, prm, geo, RX, RW)
             # the speeds just inside the contact circle, as the scan's end rows take them
-            v_a = RS.fast_state(a + RS.ANGLE_TOL, slip, prm, geo)[1]
-            v_b = RS.fast_state(b - RS.ANGLE_TOL, slip, prm, geo)[1]
+            v_a = RS.fast_state(a + ANGLE_TOL, slip, prm, geo)[1]
+            v_b = RS.fast_state(b - ANGLE_TOL, slip, prm, geo)[1]
             for x in (a + 0.3 * (b - a), a + 0.7 * (b - a)):
-                want = RS.arc_length(a, x, slip, prm, geo, RS.RX, RS.RW)
+                want = RS.arc_length(a, x, slip, prm, geo, RX, RW)
                 worst = max(worst, abs(RS.hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
     assert worst < 1e-5, worst
 
@@ -91,7 +92,7 @@ def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
 def _arc(t0, t1, slip, prm, geo, n=64):
     """s_co gained from t0 to t1 by the 4-point rule on n panels (converged to ~1e-14), m."""
     edges = np.linspace(t0, t1, n + 1)
-    return sum(RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW) for a, b in zip(edges[:-1], edges[1:]))
+    return sum(RS.arc_length(a, b, slip, prm, geo, RX, RW) for a, b in zip(edges[:-1], edges[1:]))
 
 
 def _first_pass_state(rng):
@@ -117,8 +118,8 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
         t_cs = RS.compression_start_angle(slip, prm, geo)
         if not t_cs < geo[1]:
             continue
-        scan = np.empty((RS.N_DETECT * RS.DX.shape[0] + 2, RS.N_SCAN_COLUMNS))
-        t_tau, s_tau, _ = RS.shear_limit_angle(t_cs, slip, prm, geo, table, RS.RX, RS.RW, scan)
+        scan = np.empty((RS.N_DETECT * DX.shape[0] + 2, RS.N_SCAN_COLUMNS))
+        t_tau, s_tau, _ = RS.shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         if not t_cs < t_tau < geo[1]:
             continue
         offset = s_tau - _arc(t_cs, t_tau, slip, prm, geo)  # the scan's error in s_co there
@@ -127,7 +128,7 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
         def g(x):
             p, sd, cd = RS.pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
             return RS.shear_residual_fast(p, sd, cd, table)
-        h = 10 * RS.KINK_TOL
+        h = 10 * KINK_TOL
         assert g(t_tau - h) > 0.0 >= g(t_tau + h), (snow.name, depth, slip, t_tau)
         checked += 1
     assert checked >= 30

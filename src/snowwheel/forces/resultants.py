@@ -20,25 +20,22 @@ from ..kinematics.cycloid import (advance_per_radian, deforming_cycloid_rates, p
 from ..tyre.geometry import (contact_centre_distance, contact_circle_radius, deformed_a_axis, deformed_b_axis,
                              deformed_radius, deformed_radius_derivative, trailing_contact_angle)
 from .compression import (compression_pressure, cycloid_speed, friction_coefficient_at, initial_pack_length,
-                          pressure_normal, shear_strength,
-                          tangential_pack_length)
-from .flow_region import (flow_resistance_force, flow_shear_force_y, flow_shear_force_z,
-                          flow_shear_torque, flow_torque)
+                          pressure_normal, shear_strength, tangential_pack_length)
+from .flow_region import flow_resistance_force, flow_shear_force_y, flow_shear_force_z, flow_shear_torque, flow_torque
 from .layered import is_layered, layered_pressure
-from .quadrature import Rule
 from .layout import (N_GEO, N_OUT, O_AF, O_FF, O_FR0, O_FTY, O_FTZ, O_FY, O_FYC, O_FZ, O_FZC, O_PTAU, O_SCOTAU, O_T,
-                     O_TC, O_TF, O_THCS, O_THMAX, O_THTAU, O_TR0, O_TT, O_Z, P_A, P_AMU, P_B, P_B2PI, P_BCOC,
-                     P_BMU, P_CFT, P_DEPTH, P_FIRST, P_FR0, P_PDA, P_PDB, P_PF, P_PW, P_R, P_R0, P_RD, P_RDL,
-                     P_KRES, P_KSH, P_LUG, P_SC, P_SCOP, P_TLIM, P_TSHEAR, P_ZR)
+                     O_TC, O_TF, O_THCS, O_THMAX, O_THTAU, O_TR0, O_TT, O_Z, P_A, P_AMU, P_B, P_B2PI, P_BCOC, P_BMU,
+                     P_CFT, P_DEPTH, P_FIRST, P_FR0, P_KRES, P_KSH, P_LUG, P_PDA, P_PDB, P_PF, P_PW, P_R, P_R0, P_RD,
+                     P_RDL, P_SC, P_SCOP, P_TLIM, P_TSHEAR, P_ZR)
+from .roots import _sort_small, falsi_point, falsi_start, falsi_update
+from .tolerances import ANGLE_TOL, DQ, DW, DX, KINK_TOL, RW, RX
 
 TWO_PI = 2.0 * math.pi
 HALF_PI = 0.5 * math.pi
 COS_HALF_PI = math.cos(HALF_PI)  # 6.1e-17
 N_SCAN = 24        # scan points for theta_cs, the delta = pi/2 crossings and the width switches
 N_SCAN_WIDTH = 12  # scan points for the width switches (isolated kinks)
-ANGLE_TOL = 1e-13  # rad, bracket width at which theta_cs stops (it is reported)
 WIDTH_TOL = 1e-7   # rad, for the width switches: a kink misplaced by 1e-7 rad costs ~1e-14
-KINK_TOL = 1e-9    # rad, for breakpoints of the quadrature: a kink misplaced by 1e-9 rad costs ~1e-18
 HERMITE_SHIFT = 1e-6  # rad, bound on the shift of a root located with hermite_arc (measured: < 2e-7)
 N_DETECT = 6       # panels over [theta_cs, theta_max] for locating theta_tau (and scanning the width switches)
 MAX_SWITCHES = 8   # delta = pi/2 crossings, and width switches with b_mu roots, kept per evaluation
@@ -47,42 +44,6 @@ N_SLOW_SCAN = 16   # scan intervals for the cycloid's slowest point in the compr
 SLOW_SHARP = 0.5   # ... which gets its own segments where its dip is narrower than this share of the region
 SLOW_SPAN = 16.0   # ... reaching this many dip half-widths either side, integrated in the sinh map
 N_SCAN_COLUMNS = 9  # theta, s_co, p, sin delta, cos delta, r_R, z_iR, cos theta, ds/dtheta
-# 4-point rule for arc lengths inside one node interval while refining roots (the speed is smooth there)
-_RX, _RW = np.polynomial.legendre.leggauss(4)
-RX = _RX.astype(np.float64)
-RW = _RW.astype(np.float64)
-# 8-point rule (nodes, weights, cumulative matrix) for locating theta_tau: only the sign of Eq. 44 and s_co at
-# the bracket are needed there, and the arc-length integrand is smooth
-_DRULE = Rule(8)
-DX = _DRULE.x
-DW = _DRULE.w
-DQ = _DRULE.q
-
-
-@leaf_kernel
-def falsi_start(lo, hi, flo, fhi):
-    """State of the Illinois regula falsi on a bracket [lo, hi] with sign change: (lo, hi, flo, fhi, side),
-    a tuple (no allocation: the root finders run in the force kernel's inner loops)."""
-    return lo, hi, flo, fhi, 0.0
-
-
-@leaf_kernel
-def falsi_point(st):
-    """Next trial point of the Illinois regula falsi."""
-    return st[1] - st[3] * (st[1] - st[0]) / (st[3] - st[2])
-
-
-@leaf_kernel
-def falsi_update(st, x, fx):
-    """The state with the bracket end on fx's side replaced (halving the stale end's value, Illinois)."""
-    lo, hi, flo, fhi, side = st
-    if (fx < 0.0) == (flo < 0.0):
-        if side == -1.0:
-            fhi *= 0.5
-        return x, hi, fx, fhi, -1.0
-    if side == 1.0:
-        flo *= 0.5
-    return lo, x, flo, fx, 1.0
 
 
 @leaf_kernel
@@ -929,17 +890,6 @@ def slowest_point(t0, t1, slip, prm, geo):
         return -1.0, 0.0
     v_min2 = fast_state(x0, slip, prm, geo)[1] ** 2
     return x0, math.sqrt(v_min2 / q)
-
-
-@kernel
-def _sort_small(v, n):
-    for i in range(1, n):
-        x = v[i]
-        j = i - 1
-        while j >= 0 and v[j] > x:
-            v[j + 1] = v[j]
-            j -= 1
-        v[j + 1] = x
 
 
 @kernel
