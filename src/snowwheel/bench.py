@@ -14,6 +14,7 @@ from .forces import layout as Lay
 from .forces.compression import pressure_y, pressure_z
 from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
+from .forces.state import contact_geometry, local_state
 from .forces.quadrature import FIRST_PASS_ORDER
 from .passes.run import SnowState, solve_pass, solve_passes
 from .solver.pack import pack_parameters, rule
@@ -37,11 +38,11 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
     Built from the equation-by-equation functions (local_state, width_at, Eq. 40, 41, 57), not from the
     sine-cosine forms of the fast kernel, so it checks those as well as the fixed rules."""
     geo = np.empty(Lay.N_GEO)
-    RS.contact_geometry(theta_e, prm, geo)
+    contact_geometry(theta_e, prm, geo)
     tm = geo[1]
 
     def speed(t):
-        st = RS.local_state(t, slip, prm, geo)
+        st = local_state(t, slip, prm, geo)
         return math.hypot(st[2], st[3])
 
     def s_co(t):
@@ -50,7 +51,7 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
     p_tau = RS.pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
 
     def parts(t):
-        st = RS.local_state(t, slip, prm, geo)
+        st = local_state(t, slip, prm, geo)
         r_R, alpha, delta = st[0], st[4], st[6]
         p = p_tau if t >= t_tau else RS.pressure_at(t, s_co(t), slip, prm, geo)[0]
         b = RS.width_at(t, p, delta, r_R, st[7], prm, geo)

@@ -8,6 +8,7 @@ import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
+from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
 from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
 from snowwheel.forces.quadrature import FIRST_PASS_ORDER
 from snowwheel.solver.equilibrium import entry_from_sinkage
@@ -23,7 +24,7 @@ def _case(rng, first):
                              speed=0.42, depth=depth, carried_compression=0.0 if first else 0.1, first_pass=first)
     z = rng.uniform(0.05, 1.0) * min(depth, prm[L.P_RD])
     geo = np.empty(L.N_GEO)
-    assert RS.contact_geometry(entry_from_sinkage(z, prm), prm, geo)
+    assert contact_geometry(entry_from_sinkage(z, prm), prm, geo)
     return prm, geo, rng.uniform(-0.2, 0.1)
 
 
@@ -33,12 +34,12 @@ def test_fast_state_equals_the_equation_functions(first):
     for _ in range(40):
         prm, geo, slip = _case(rng, first)
         for theta in np.linspace(geo[0], geo[1] + 0.2, 37):
-            r_R, dr, dy, dz, alpha, beta, delta, z_iR = RS.local_state(theta, slip, prm, geo)
-            f = RS.fast_state(theta, slip, prm, geo)
+            r_R, dr, dy, dz, alpha, beta, delta, z_iR = local_state(theta, slip, prm, geo)
+            f = fast_state(theta, slip, prm, geo)
             want = (r_R, math.hypot(dy, dz), math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta),
                     math.sin(delta), math.cos(delta), z_iR, math.sin(theta), math.cos(theta))
             assert f == pytest.approx(want, rel=TOL, abs=TOL)
-            assert RS.delta_at(theta, slip, prm, geo) == pytest.approx(delta, abs=TOL)
+            assert delta_at(theta, slip, prm, geo) == pytest.approx(delta, abs=TOL)
 
 
 def test_pressure_and_width_forms_equal_the_equation_functions():
@@ -47,10 +48,10 @@ def test_pressure_and_width_forms_equal_the_equation_functions():
     for _ in range(40):
         prm, geo, slip = _case(rng, True)
         for theta in np.linspace(geo[0], geo[1], 23)[1:-1]:
-            st = RS.local_state(theta, slip, prm, geo)
+            st = local_state(theta, slip, prm, geo)
             s_co = rng.uniform(0.0, 0.1)
             p_ref = RS.pressure_from_state(st[4], st[7], s_co, prm, geo)
-            f = RS.fast_state(theta, slip, prm, geo)
+            f = fast_state(theta, slip, prm, geo)
             p = RS.pressure_fast(f[2], f[8], s_co, prm, geo)
             assert p == pytest.approx(p_ref, rel=1e-11, abs=1e-9)
             b_com, b_2pi = RS.width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
@@ -81,8 +82,8 @@ def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
         for a, b in zip(nodes[:-1], nodes[1:]):
             s_b = RS.arc_length(a, b, slip, prm, geo, RX, RW)
             # the speeds just inside the contact circle, as the scan's end rows take them
-            v_a = RS.fast_state(a + ANGLE_TOL, slip, prm, geo)[1]
-            v_b = RS.fast_state(b - ANGLE_TOL, slip, prm, geo)[1]
+            v_a = fast_state(a + ANGLE_TOL, slip, prm, geo)[1]
+            v_b = fast_state(b - ANGLE_TOL, slip, prm, geo)[1]
             for x in (a + 0.3 * (b - a), a + 0.7 * (b - a)):
                 want = RS.arc_length(a, x, slip, prm, geo, RX, RW)
                 worst = max(worst, abs(RS.hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
@@ -114,7 +115,7 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
     for _ in range(60):
         snow, depth, prm, table, theta_e, slip = _first_pass_state(rng)
         geo = np.empty(L.N_GEO)
-        assert RS.contact_geometry(theta_e, prm, geo)
+        assert contact_geometry(theta_e, prm, geo)
         t_cs = RS.compression_start_angle(slip, prm, geo)
         if not t_cs < geo[1]:
             continue
@@ -149,7 +150,7 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
         if not t_cs < t_max:
             continue
         geo = np.empty(L.N_GEO)
-        RS.contact_geometry(theta_e, prm, geo)
+        contact_geometry(theta_e, prm, geo)
         s_tau = _arc(t_cs, t_tau, slip, prm, geo, n=1024)
         assert out[L.O_SCOTAU] == pytest.approx(s_tau, rel=1e-9, abs=1e-15)
         if t_tau < t_max:

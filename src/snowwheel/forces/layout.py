@@ -60,5 +60,5 @@ O_PTAU = 19      # p(theta_tau), Pa
 N_OUT = 20
 
 
-# contact geometry vector (forces.resultants.contact_geometry)
+# contact geometry vector (forces.state.contact_geometry)
 N_GEO = 10

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..forces import resultants as RS
+from ..forces.state import contact_geometry, local_state
 from ..forces.layout import N_GEO
 from ..solver.pack import pack_layers, pack_parameters
 from .run import PassesResult
@@ -88,9 +89,9 @@ def contact_profile(result: PassesResult, pass_number: int = 1, n: int = 200) ->
     if getattr(result, "snowpack", None) is not None:  # a layered cover's series law (docs/model.md)
         prm = pack_layers(prm, thicknesses=result.snowpack.thicknesses, snows=result.snowpack.snows)
     geo = np.empty(N_GEO)
-    RS.contact_geometry(pr.entry_angle, prm, geo)
+    contact_geometry(pr.entry_angle, prm, geo)
     th = np.linspace(pr.entry_angle, pr.trailing_angle, n)
-    st = np.array([RS.local_state(t, pr.slip, prm, geo) for t in th])
+    st = np.array([local_state(t, pr.slip, prm, geo) for t in th])
     r_R, dy, dz, alpha, beta, delta, z_iR = st[:, 0], st[:, 2], st[:, 3], st[:, 4], st[:, 5], st[:, 6], st[:, 7]
     speed = np.hypot(dy, dz)
     # compressed length along the cycloid from theta_cs (Eq. 28), trapezoid on the fine grid
