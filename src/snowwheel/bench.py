@@ -14,6 +14,7 @@ from .forces import layout as Lay
 from .forces.compression import pressure_y, pressure_z
 from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
+from .forces.local_pressure import pressure_at
 from .forces.state import contact_geometry, local_state
 from .forces.quadrature import FIRST_PASS_ORDER
 from .passes.run import SnowState, solve_pass, solve_passes
@@ -48,12 +49,12 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
     def s_co(t):
         return prm[Lay.P_SCOP] + integrate.quad(speed, t_cs, t, epsabs=0, epsrel=epsrel, limit=200)[0]
 
-    p_tau = RS.pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
+    p_tau = pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
 
     def parts(t):
         st = local_state(t, slip, prm, geo)
         r_R, alpha, delta = st[0], st[4], st[6]
-        p = p_tau if t >= t_tau else RS.pressure_at(t, s_co(t), slip, prm, geo)[0]
+        p = p_tau if t >= t_tau else pressure_at(t, s_co(t), slip, prm, geo)[0]
         b = RS.width_at(t, p, delta, r_R, st[7], prm, geo)
         return b, r_R, p, alpha
 
@@ -71,7 +72,7 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
 
     cr = np.empty(3)
     n = RS.delta_crossings(t_cs, tm, slip, prm, geo, cr)
-    p_tau = RS.pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
+    p_tau = pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
     ws = np.empty(4)
     nw = RS.width_switches(t_cs, t_tau, p_tau, slip, prm, geo, ws)
     pts = sorted({t_tau, 2 * math.pi, *cr[:n], *ws[:nw]} - {t_cs, tm})

@@ -8,6 +8,7 @@ import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
+from snowwheel.forces.local_pressure import pressure_fast, pressure_fast_at, pressure_from_state, shear_residual_fast
 from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
 from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
 from snowwheel.forces.quadrature import FIRST_PASS_ORDER
@@ -50,9 +51,9 @@ def test_pressure_and_width_forms_equal_the_equation_functions():
         for theta in np.linspace(geo[0], geo[1], 23)[1:-1]:
             st = local_state(theta, slip, prm, geo)
             s_co = rng.uniform(0.0, 0.1)
-            p_ref = RS.pressure_from_state(st[4], st[7], s_co, prm, geo)
+            p_ref = pressure_from_state(st[4], st[7], s_co, prm, geo)
             f = fast_state(theta, slip, prm, geo)
-            p = RS.pressure_fast(f[2], f[8], s_co, prm, geo)
+            p = pressure_fast(f[2], f[8], s_co, prm, geo)
             assert p == pytest.approx(p_ref, rel=1e-11, abs=1e-9)
             b_com, b_2pi = RS.width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
             assert max(b_com, b_2pi) == pytest.approx(RS.width_at(theta, p_ref, st[6], st[0], st[7], prm, geo),
@@ -127,8 +128,8 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
         assert abs(offset) < 1e-4 * s_tau
 
         def g(x):
-            p, sd, cd = RS.pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
-            return RS.shear_residual_fast(p, sd, cd, table)
+            p, sd, cd = pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
+            return shear_residual_fast(p, sd, cd, table)
         h = 10 * KINK_TOL
         assert g(t_tau - h) > 0.0 >= g(t_tau + h), (snow.name, depth, slip, t_tau)
         checked += 1
@@ -154,6 +155,6 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
         s_tau = _arc(t_cs, t_tau, slip, prm, geo, n=1024)
         assert out[L.O_SCOTAU] == pytest.approx(s_tau, rel=1e-9, abs=1e-15)
         if t_tau < t_max:
-            assert out[L.O_PTAU] == pytest.approx(RS.pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0], rel=1e-8)
+            assert out[L.O_PTAU] == pytest.approx(pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0], rel=1e-8)
         checked += 1
     assert checked >= 40

@@ -3,7 +3,7 @@ reference implementation and Janosi-Hanamoto by hand, and what they do to the wh
 import pytest
 
 from snowwheel.errors import InputError
-from snowwheel.forces.resultants import tread_shear_ratio
+from snowwheel.forces.local_pressure import tread_shear_ratio
 from snowwheel.measurements.shear import oida_shear
 from snowwheel.passes.run import SnowState
 from snowwheel.traction import TreadShear, solve_driven, solve_driven_torque
