@@ -9,6 +9,7 @@ from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
 from snowwheel.forces.local_pressure import pressure_fast, pressure_fast_at, pressure_from_state, shear_residual_fast
+from snowwheel.forces.segments import arc_length, hermite_arc
 from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
 from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
 from snowwheel.forces.quadrature import FIRST_PASS_ORDER
@@ -79,22 +80,22 @@ def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
     for _ in range(40):
         prm, geo, slip = _case(rng, True)
         nodes = np.linspace(geo[0], geo[1], 6 * 8 + 1)  # about the spacing of the scan's 8-point panels
-        s_total = RS.arc_length(geo[0], geo[1], slip, prm, geo, RX, RW)
+        s_total = arc_length(geo[0], geo[1], slip, prm, geo, RX, RW)
         for a, b in zip(nodes[:-1], nodes[1:]):
-            s_b = RS.arc_length(a, b, slip, prm, geo, RX, RW)
+            s_b = arc_length(a, b, slip, prm, geo, RX, RW)
             # the speeds just inside the contact circle, as the scan's end rows take them
             v_a = fast_state(a + ANGLE_TOL, slip, prm, geo)[1]
             v_b = fast_state(b - ANGLE_TOL, slip, prm, geo)[1]
             for x in (a + 0.3 * (b - a), a + 0.7 * (b - a)):
-                want = RS.arc_length(a, x, slip, prm, geo, RX, RW)
-                worst = max(worst, abs(RS.hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
+                want = arc_length(a, x, slip, prm, geo, RX, RW)
+                worst = max(worst, abs(hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
     assert worst < 1e-5, worst
 
 
 def _arc(t0, t1, slip, prm, geo, n=64):
     """s_co gained from t0 to t1 by the 4-point rule on n panels (converged to ~1e-14), m."""
     edges = np.linspace(t0, t1, n + 1)
-    return sum(RS.arc_length(a, b, slip, prm, geo, RX, RW) for a, b in zip(edges[:-1], edges[1:]))
+    return sum(arc_length(a, b, slip, prm, geo, RX, RW) for a, b in zip(edges[:-1], edges[1:]))
 
 
 def _first_pass_state(rng):
