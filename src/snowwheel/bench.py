@@ -14,6 +14,7 @@ from .forces import layout as Lay
 from .forces.compression import pressure_y, pressure_z
 from .kinematics.cycloid import moment_arm
 from .forces import resultants as RS
+from .forces.breakpoints import delta_crossings
 from .forces.local_pressure import pressure_at
 from .forces.state import contact_geometry, local_state
 from .forces.quadrature import FIRST_PASS_ORDER
@@ -71,7 +72,7 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
         return b * p * moment_arm(t, a, r_R)
 
     cr = np.empty(3)
-    n = RS.delta_crossings(t_cs, tm, slip, prm, geo, cr)
+    n = delta_crossings(t_cs, tm, slip, prm, geo, cr)
     p_tau = pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
     ws = np.empty(4)
     nw = RS.width_switches(t_cs, t_tau, p_tau, slip, prm, geo, ws)

@@ -8,6 +8,7 @@ import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
 from snowwheel.forces import resultants as RS
+from snowwheel.forces.breakpoints import N_DETECT, N_SCAN_COLUMNS, compression_start_angle, shear_limit_angle
 from snowwheel.forces.local_pressure import pressure_fast, pressure_fast_at, pressure_from_state, shear_residual_fast
 from snowwheel.forces.segments import arc_length, hermite_arc
 from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
@@ -118,11 +119,11 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
         snow, depth, prm, table, theta_e, slip = _first_pass_state(rng)
         geo = np.empty(L.N_GEO)
         assert contact_geometry(theta_e, prm, geo)
-        t_cs = RS.compression_start_angle(slip, prm, geo)
+        t_cs = compression_start_angle(slip, prm, geo)
         if not t_cs < geo[1]:
             continue
-        scan = np.empty((RS.N_DETECT * DX.shape[0] + 2, RS.N_SCAN_COLUMNS))
-        t_tau, s_tau, _ = RS.shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
+        scan = np.empty((N_DETECT * DX.shape[0] + 2, N_SCAN_COLUMNS))
+        t_tau, s_tau, _ = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         if not t_cs < t_tau < geo[1]:
             continue
         offset = s_tau - _arc(t_cs, t_tau, slip, prm, geo)  # the scan's error in s_co there
