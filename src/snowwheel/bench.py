@@ -11,13 +11,14 @@ import numpy as np
 from scipy import integrate
 
 from .forces import layout as Lay
-from .forces.compression import pressure_y, pressure_z
-from .kinematics.cycloid import moment_arm
-from .forces import resultants as RS
 from .forces.breakpoints import delta_crossings
+from .forces.compression import pressure_y, pressure_z
 from .forces.local_pressure import pressure_at
-from .forces.state import contact_geometry, local_state
 from .forces.quadrature import FIRST_PASS_ORDER
+from .forces.resultants import evaluate
+from .forces.state import contact_geometry, local_state
+from .forces.switches import width_at, width_switches
+from .kinematics.cycloid import moment_arm
 from .passes.run import SnowState, solve_pass, solve_passes
 from .solver.pack import pack_parameters, rule
 from .validation.compare import solve_matrix
@@ -56,7 +57,7 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
         st = local_state(t, slip, prm, geo)
         r_R, alpha, delta = st[0], st[4], st[6]
         p = p_tau if t >= t_tau else pressure_at(t, s_co(t), slip, prm, geo)[0]
-        b = RS.width_at(t, p, delta, r_R, st[7], prm, geo)
+        b = width_at(t, p, delta, r_R, st[7], prm, geo)
         return b, r_R, p, alpha
 
     def fz(t):
@@ -75,7 +76,7 @@ def adaptive_reference(prm, table, theta_e, slip, t_cs, t_tau, epsrel=1e-11):
     n = delta_crossings(t_cs, tm, slip, prm, geo, cr)
     p_tau = pressure_at(t_tau, s_co(t_tau), slip, prm, geo)[0] if t_tau < tm else 0.0
     ws = np.empty(4)
-    nw = RS.width_switches(t_cs, t_tau, p_tau, slip, prm, geo, ws)
+    nw = width_switches(t_cs, t_tau, p_tau, slip, prm, geo, ws)
     pts = sorted({t_tau, 2 * math.pi, *cr[:n], *ws[:nw]} - {t_cs, tm})
     pts = [p for p in pts if t_cs < p < tm]
     kw = dict(points=pts or None, epsabs=0, epsrel=epsrel, limit=400)
@@ -93,7 +94,7 @@ def run_benchmark(repeat: int = 5) -> dict:
     out = np.zeros(Lay.N_OUT)
 
     def force_eval():
-        RS.evaluate(p1.entry_angle, p1.slip, prm, table, R.x, R.w, R.q, out)
+        evaluate(p1.entry_angle, p1.slip, prm, table, R.x, R.w, R.q, out)
 
     t_force = _best(force_eval, repeat, 2000)
     t_pass = _best(lambda: solve_pass(snow=res.snow, tyre=res.tyre, load=res.load, speed=res.speed,

@@ -7,13 +7,14 @@ import pytest
 import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
-from snowwheel.forces import resultants as RS
 from snowwheel.forces.breakpoints import N_DETECT, N_SCAN_COLUMNS, compression_start_angle, shear_limit_angle
 from snowwheel.forces.local_pressure import pressure_fast, pressure_fast_at, pressure_from_state, shear_residual_fast
+from snowwheel.forces.quadrature import FIRST_PASS_ORDER
+from snowwheel.forces.resultants import evaluate
 from snowwheel.forces.segments import arc_length, hermite_arc
 from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
+from snowwheel.forces.switches import width_at, width_parts
 from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
-from snowwheel.forces.quadrature import FIRST_PASS_ORDER
 from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule as quadrature_rule
 
@@ -57,8 +58,8 @@ def test_pressure_and_width_forms_equal_the_equation_functions():
             f = fast_state(theta, slip, prm, geo)
             p = pressure_fast(f[2], f[8], s_co, prm, geo)
             assert p == pytest.approx(p_ref, rel=1e-11, abs=1e-9)
-            b_com, b_2pi = RS.width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
-            assert max(b_com, b_2pi) == pytest.approx(RS.width_at(theta, p_ref, st[6], st[0], st[7], prm, geo),
+            b_com, b_2pi = width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
+            assert max(b_com, b_2pi) == pytest.approx(width_at(theta, p_ref, st[6], st[0], st[7], prm, geo),
                                                       rel=1e-11, abs=1e-13)
             n_compared += 1
     assert n_compared == 40 * 21
@@ -148,7 +149,7 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
     for _ in range(60):
         _, _, prm, table, theta_e, slip = _first_pass_state(rng)
         out = np.zeros(L.N_OUT)
-        RS.evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
+        evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
         t_cs, t_tau, t_max = out[L.O_THCS], out[L.O_THTAU], out[L.O_THMAX]
         if not t_cs < t_max:
             continue

@@ -9,8 +9,8 @@ import pytest
 import snowwheel as sw
 from snowwheel.bench import adaptive_reference
 from snowwheel.forces import layout as L
-from snowwheel.forces.quadrature import DEFAULT_ORDER, FIRST_PASS_ORDER
 from snowwheel.forces.breakpoints import compression_start_angle
+from snowwheel.forces.quadrature import DEFAULT_ORDER, FIRST_PASS_ORDER
 from snowwheel.forces.resultants import evaluate, flow_shear_integrals
 from snowwheel.forces.state import contact_geometry
 from snowwheel.passes.run import SnowState, SolverOptions, depth_adjustment, ellipse_mean_height

@@ -6,10 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..forces import resultants as RS
+from ..forces.layout import N_GEO
 from ..forces.local_pressure import pressure_at
 from ..forces.state import contact_geometry, local_state
-from ..forces.layout import N_GEO
+from ..forces.switches import width_at
 from ..solver.pack import pack_layers, pack_parameters
 from .run import PassesResult
 
@@ -109,7 +109,7 @@ def contact_profile(result: PassesResult, pass_number: int = 1, n: int = 200) ->
             p[k] = p_tau
         else:
             p[k] = pressure_at(th[k], s_co[k], pr.slip, prm, geo)[0]
-    width = np.array([RS.width_at(t, pk, d, rr, zz, prm, geo) if c else 0.0
+    width = np.array([width_at(t, pk, d, rr, zz, prm, geo) if c else 0.0
                       for t, pk, d, rr, zz, c in zip(th, p, delta, r_R, z_iR, comp)])
     adv = prm[2] / (1.0 + pr.slip) if pr.slip < 0 else prm[2] * (1.0 - pr.slip)
     path_y = adv * (th - th[0]) - r_R * np.sin(th) + r_R[0] * math.sin(th[0])
