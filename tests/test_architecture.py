@@ -21,8 +21,10 @@ def test_layer_contracts_kept():
                          cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-4000:] + run.stderr[-2000:]
     assert "0 broken" in run.stdout
-    # both contracts were read and kept (a config that lost a contract would also report 0 broken)
-    assert run.stdout.count(" KEPT") == 2, run.stdout[-2000:]
+    # every contract was read and kept (a config that lost a contract would also report 0 broken)
+    import tomllib
+    contracts = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+    assert run.stdout.count(" KEPT") == len(contracts) >= 3, run.stdout[-2000:]
 
 
 def test_contract_lists_every_subpackage():
