@@ -71,3 +71,29 @@ def suffixed(table: dict, base: str, dimension: str, source: str | None = None):
                 raise InputError(key, val, f"a number in {unit}", source)
             found = (key, float(val) * units[unit])
     return None if found is None else found[1]
+
+
+_UREG = None
+
+
+def pint_registry():
+    """The one pint UnitRegistry of the package (created on first use)."""
+    global _UREG
+    if _UREG is None:
+        import pint
+        _UREG = pint.UnitRegistry()
+    return _UREG
+
+
+def unit_factor(unit: str, si_unit: str, field: str, source: str | None = None) -> float:
+    """Factor from ``unit`` (a pint unit string: 'mm', 'kN', 's', 'Hz') to ``si_unit``; InputError naming
+    ``field`` where pint does not know the unit or its dimension is not that of ``si_unit``."""
+    import pint
+    ureg = pint_registry()
+    text = unit.strip()
+    try:
+        q = ureg.Quantity(1.0, text) if text else ureg.Quantity(1.0)
+        return float(q.to(si_unit).magnitude)
+    except (pint.errors.PintError, ValueError, AttributeError, TypeError, AssertionError):
+        dim = str(ureg.Quantity(1.0, si_unit).dimensionality)
+        raise InputError(field, unit, f"a unit of {dim} (e.g. {si_unit})", source) from None

@@ -74,12 +74,29 @@ def rel(path: Path, root: Path | None) -> str:
     return str(path)
 
 
+def csv_rows(text: str) -> list[tuple[int, list[str]]]:
+    """(1-based line number, cells) of every CSV line that is neither blank nor a '#' comment."""
+    return [(ln, r) for ln, r in enumerate(csv.reader(text.splitlines()), start=1)
+            if r and not r[0].lstrip().startswith("#") and any(c.strip() for c in r)]
+
+
+def number_cell(row: list[str], i: int, line: int, header: str, src: str) -> float:
+    """Cell ``i`` of a CSV row as a finite float; InputError naming the line and the column otherwise."""
+    cell = row[i].strip() if i < len(row) else ""
+    try:
+        v = float(cell)
+    except ValueError:
+        raise InputError(f"line {line}, column {header}", cell, "a number", src) from None
+    if not math.isfinite(v):
+        raise InputError(f"line {line}, column {header}", cell, "a finite number (no NaN or inf)", src)
+    return v
+
+
 def read_table(path: Path, columns: list[Column], *, root: Path | None = None, min_rows: int = 1) -> Table:
     """Read a CSV (comment lines start with '#'), match the columns, convert to SI, reject bad cells."""
     src = rel(path, root)
     text = read_text(path, "CSV", encoding="utf-8-sig")   # snowwheel._files: one line for any unreadable file
-    rows = [(ln, r) for ln, r in enumerate(csv.reader(text.splitlines()), start=1)
-            if r and not r[0].lstrip().startswith("#") and any(c.strip() for c in r)]
+    rows = csv_rows(text)
     if not rows:
         raise InputError("header", None, "a header line naming the columns", src)
     header_line, header = rows[0]
@@ -104,14 +121,7 @@ def read_table(path: Path, columns: list[Column], *, root: Path | None = None, m
     for q, (i, h, factor) in found.items():
         vals = np.empty(len(data))
         for k, (ln, r) in enumerate(data):
-            cell = r[i].strip() if i < len(r) else ""
-            try:
-                v = float(cell)
-            except ValueError:
-                raise InputError(f"line {ln}, column {h}", cell, "a number", src) from None
-            if not math.isfinite(v):
-                raise InputError(f"line {ln}, column {h}", cell, "a finite number (no NaN or inf)", src)
-            vals[k] = v * factor
+            vals[k] = number_cell(r, i, ln, h, src) * factor
         out[q] = vals
     return Table(path=Path(path), columns=out, lines=np.array([ln for ln, _ in data]),
                  headers={q: h for q, (_, h, _) in found.items()})
