@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 EXTRAS = {"xarray": "sweeps", "dask": "sweeps", "distributed": "sweeps", "zarr": "sweeps", "netCDF4": "sweeps",
-          "fastapi": "web", "uvicorn": "web", "starlette": "web", "SALib": "lab", "cfgrib": "maps"}
+          "fastapi": "web", "uvicorn": "web", "starlette": "web", "SALib": "lab", "skimage": "lab", "cfgrib": "maps"}
 
 
 def missing_extra(exc: ImportError) -> str | None:

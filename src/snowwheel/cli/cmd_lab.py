@@ -172,6 +172,63 @@ def example_cmd(dest: Path = typer.Argument(..., help="Folder to create with the
     typer.echo(f"wrote {dest} (try: snowwheel lab fit {dest} -o {dest}/snow-fitted.toml --plots {dest}/figures)")
 
 
+@lab_app.command("grains")
+def grains_cmd(photos: list[Path] = typer.Argument(..., help="grain photographs (PNG, JPEG, TIFF) on a plain background"),
+               scale: Optional[str] = typer.Option(None, "--scale", help="pixels per length, e.g. 1mm=85px"),
+               scale_bar: Optional[str] = typer.Option(None, "--scale-bar",
+                                                       help="length of the scale bar in each photo, e.g. 5mm"),
+               min_area: float = typer.Option(20.0, "--min-area", help="smallest grain area, px"),
+               min_solidity: float = typer.Option(0.9, "--min-solidity",
+                                                  help="smallest area / convex-hull area of one grain"),
+               output: Optional[Path] = typer.Option(None, "-o", "--output", help="write grains.json"),
+               csv_out: Optional[Path] = typer.Option(None, "--csv", help="write one row per grain (CSV)"),
+               figure: Optional[Path] = typer.Option(None, "--figure", help="write the outlines over the photo (.png)"),
+               fmt: str = typer.Option("table", "--format", help="table or json")) -> None:
+    """Measure grains automatically (3.3, 5.1): main axis, perpendicular and the two diagonals of each grain."""
+    from ..measurements.grains import measure_grains, read_photo
+    _check_choice("--format", fmt, ("table", "json"))
+    for p, name in ((output, "--output"), (csv_out, "--csv"), (figure, "--figure")):
+        if p is not None:
+            check_writable(p, name)
+    if figure is not None and figure.suffix.lower() not in (".png", ".svg"):
+        raise InputError("--figure", str(figure), "a .png or .svg file")
+    m = measure_grains(photos, scale=scale, scale_bar=scale_bar, min_area=min_area, min_solidity=min_solidity)
+    for w in m.warnings:
+        typer.echo(f"snowwheel: warning: {w}", err=True)
+    written = []
+    if output is not None:
+        written.append(m.to_json(output))
+    if csv_out is not None:
+        written.append(m.to_csv(csv_out))
+    if figure is not None:
+        from ..measurements.rig_plots import grains_figure, save_figure
+        first = str(photos[0])
+        written.append(save_figure(grains_figure(read_photo(photos[0]), [g for g in m.grains if g.photo == first],
+                                                 [r for r in m.rejected if r.photo == first]), figure))
+    s = m.summary()
+    if fmt == "json":
+        d = m.to_dict()
+        d["written"] = [str(p) for p in written]
+        typer.echo(json.dumps(d, indent=2))
+        return
+    t = _table(f"{s['n_grains']} grains measured, {s['n_rejected']} rejected "
+               f"({', '.join(f'{k} {v}' for k, v in s['rejected_by_reason'].items())}); "
+               f"{s['scale_px_per_mm']:.4g} px/mm", ("quantity", "mean", "SD"))
+    for key, label, k in (("average_grain_dimension", "average grain dimension, mm (Table 4)", 1e3),
+                          ("greatest", "greatest dimension = ICSSG grain size, mm", 1e3),
+                          ("smallest", "smallest dimension, mm", 1e3), ("main", "main axis, mm", 1e3),
+                          ("perpendicular", "perpendicular, mm", 1e3), ("diagonal_plus", "diagonal +pi/4, mm", 1e3),
+                          ("diagonal_minus", "diagonal -pi/4, mm", 1e3)):
+        t.add_row(label, _fmt(s[f"{key}_m"], k), _fmt(s[f"{key}_sd_m"], k))
+    for key, label, k in (("shape_index", "shape index smallest / greatest", 1.0),
+                          ("length_to_width", "length-to-width", 1.0), ("heterogeneity", "heterogeneity, %", 100.0)):
+        t.add_row(label, _fmt(s[key], k), _fmt(s[f"{key}_sd"], k))
+    console = Console()
+    console.print(t)
+    for p in written:
+        console.print(f"wrote {p}")
+
+
 def fork_cmd(f: float = typer.Option(..., "--f", help="Resonant frequency in snow, MHz."),
              f_air: float = typer.Option(..., "--f-air", help="Resonant frequency in air, MHz."),
              bandwidth: float = typer.Option(..., "--bandwidth", help="Bandwidth in snow, MHz."),

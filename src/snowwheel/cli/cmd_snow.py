@@ -52,6 +52,8 @@ def register(app: typer.Typer) -> None:
             temperature: Optional[str] = typer.Option(None, "--temperature", help="snow temperature ('-3C', K)"),
             grain_type: str = typer.Option(..., "--grain-type", help="ICSSG grain shape class: PP, DF, RG, FC, DH, MF"),
             grain_size: Optional[str] = typer.Option(None, "--grain-size", help="average grain size ('0.5mm', m)"),
+            grains: Optional[Path] = typer.Option(None, "--grains", help="grains.json of snowwheel lab grains: its"
+                                                  " average grain dimension as --grain-size"),
             hand_hardness: Optional[str] = typer.Option(None, "--hand-hardness", help="F, 4F, 1F, P, K or I"),
             ram: Optional[str] = typer.Option(None, "--ram-resistance", help="ram resistance, N"),
             name: str = typer.Option("estimate", "--name", help="name of the estimated snow"),
@@ -62,6 +64,11 @@ def register(app: typer.Typer) -> None:
         from ..snowpack.estimate import estimate_snow
         if fmt not in ("table", "json"):
             raise InputError("--format", fmt, "table or json")
+        if grains is not None:
+            from ..measurements.grains import grain_size_from_json
+            if grain_size is not None:
+                raise InputError("--grains", str(grains), "either --grains or --grain-size, not both")
+            grain_size = grain_size_from_json(grains)
         reading = {k: v for k, v in (("f", fork_f), ("f_air", fork_f_air), ("bandwidth", fork_b)) if v is not None}
         snow = estimate_snow(density=_num(density), density_fork=_num(fork_density), fork=reading or None,
                              liquid_water=_num(liquid_water), water_content=_num(water_mass), wetness=wetness,
