@@ -80,6 +80,19 @@ def test_lowpass_removes_above_the_cutoff_and_keeps_below():
     assert "Nyquist" in note and np.array_equal(same, lo + hi)
 
 
+def test_table_1_rate_of_16_hz_reduces_unfiltered_with_a_warning(tmp_path):
+    """At Table 1's 16 Hz the 10 Hz cut-off is above the Nyquist frequency: no filter, said twice (bare, run);
+    the pass means are still within their uncertainty (the lug oscillation averages out over a pass)."""
+    run, bare = synthetic_rig_run(tmp_path, TRUTHS[:2], seed=27, case={"rate": 16.0})
+    r = sw.reduce_rig_run(run, bare=bare, depth=DEPTH, warn=False)
+    assert sum("Nyquist frequency 8 Hz" in w for w in r.warnings) == 2
+    for p, t in zip(r.passes, TRUTHS):
+        assert p.samples == 70   # 1.8 m at 0.42 m/s, 16 Hz
+        assert abs(p.slip - t["slip"]) <= p.slip_uncertainty
+        assert abs(p.final_length - t["final_length"]) <= p.final_length_uncertainty
+        assert abs(p.motion_resistance - t["motion_resistance"]) <= p.motion_resistance_uncertainty
+
+
 def test_geometry_file_overrides_and_clears_the_placeholder(tmp_path, files):
     run, bare = files
     geo = tmp_path / "rig.toml"
@@ -89,6 +102,14 @@ def test_geometry_file_overrides_and_clears_the_placeholder(tmp_path, files):
         warnings.simplefilter("error")
         r = sw.reduce_rig_run(run, bare=bare, depth="15 cm", geometry=geo)
     assert r.warnings == () and r.geometry.towbar_length == 1.0
+
+
+def test_s_sf_above_the_depth_is_a_warning(files):
+    run, bare = files
+    r = sw.reduce_rig_run(run, bare=bare, depth=0.06, warn=False)   # s_sf 45-52 mm is fine in 6 cm ...
+    assert not any("exceeds the initial depth" in w for w in r.warnings)
+    r = sw.reduce_rig_run(run, bare=bare, depth=0.03, warn=False)   # ... not in 3 cm
+    assert sum("exceeds the initial depth" in w for w in r.warnings) == 3
 
 
 def test_passes_csv_round_trip(tmp_path, reduced):

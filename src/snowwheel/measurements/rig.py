@@ -634,9 +634,13 @@ def reduce_rig_run(run, *, bare, depth, geometry=None, cutoff=None, warn: bool =
     for p in run_rec.passes():
         rec = run_rec.select(p)
         _, note = lowpass(rec.axle_height, sample_rate(rec.time), cut, g.filter_order)
-        if note and not any(n.endswith(note) for n in notes):
+        if note and not any(n.startswith("run: ") for n in notes):
             notes.append(f"run: {note}")
-        out.append(reduce_pass(rec, bare_track, depth, g, cut))
+        rp = reduce_pass(rec, bare_track, depth, g, cut)
+        if rp.final_length > depth + rp.final_length_uncertainty:
+            notes.append(f"pass {p}: s_sf {rp.final_length * 1e3:.1f} mm exceeds the initial depth {depth * 1e3:.0f} mm"
+                         " (negative sinkage): check --depth, the deflected radii and the bare-track file")
+        out.append(rp)
     if warn:
         for n in notes:
             warnings.warn(f"rig reduce: {n}", RigWarning, stacklevel=2)
