@@ -160,6 +160,11 @@ def test_bad_geometry_and_depth_exit_2(tmp_path, files, capsys):
     assert cli(["rig", "reduce", str(run), "--bare", str(bare), "--depth", "0.15", "--geometry", str(geo)]) == 2
     assert "tow_length_m" in capsys.readouterr().err
     assert cli(["rig", "reduce", str(run), "--bare", str(bare), "--depth", "-1"]) == 2
+    assert cli(["rig", "reduce", str(run), "--bare", str(bare), "--depth", "0.15", "--cutoff", "abc"]) == 2
+    assert "cutoff" in capsys.readouterr().err
+    geo.write_text("towbar_length_N = 1.0\n")   # a force for a length
+    assert cli(["rig", "reduce", str(run), "--bare", str(bare), "--depth", "0.15", "--geometry", str(geo)]) == 2
+    assert "towbar_length_N" in capsys.readouterr().err
     with pytest.raises(InputError, match="one bare-track run per file"):
         rig.read_rig_csv(run, bare=True)
 

@@ -117,13 +117,7 @@ def _geometry_value(key: str, raw, dim: str, lo: float, hi: float, source: str):
         if unit:
             raise InputError(key, raw, f"a number in {unit}", source)
         if dim == "Hz":
-            m = re.match(r"^\s*([-+0-9.eE]+)\s*(.*)$", raw)
-            if not m:
-                raise InputError(key, raw, "a quantity such as '10 Hz'", source)
-            try:
-                value = float(m.group(1)) * unit_factor(m.group(2) or "Hz", "Hz", key, source)
-            except ValueError:
-                raise InputError(key, raw, "a quantity such as '10 Hz'", source) from None
+            value = frequency(raw, key, source)
         else:
             value = to_si(raw, dim, key, source)
     elif unit:
@@ -134,6 +128,17 @@ def _geometry_value(key: str, raw, dim: str, lo: float, hi: float, source: str):
     if not (math.isfinite(value) and lo <= value <= hi):
         raise InputError(key, raw, f"[{lo:g}, {hi:g}] in SI", source)
     return base, value
+
+
+def frequency(text: str, field: str, source: str | None = None) -> float:
+    """'10 Hz', '10' (Hz) or '600 1/min' -> Hz; InputError naming ``field`` otherwise."""
+    m = re.match(r"^\s*([-+]?[0-9.]+(?:[eE][-+]?\d+)?)\s*(.*)$", str(text))
+    try:
+        if not m:
+            raise ValueError
+        return float(m.group(1)) * unit_factor(m.group(2) or "Hz", "Hz", field, source)
+    except ValueError:
+        raise InputError(field, text, "a frequency such as '10 Hz'", source) from None
 
 
 def default_geometry_table() -> dict:
@@ -619,7 +624,7 @@ def reduce_rig_run(run, *, bare, depth, geometry=None, cutoff=None, warn: bool =
         raise InputError("depth", depth, "(0, 5] m")
     if cutoff is not None:
         if isinstance(cutoff, str):
-            cutoff = _geometry_value("filter_cutoff", cutoff, "Hz", 1e-3, 1e6, "--cutoff")[1]
+            cutoff = frequency(cutoff, "cutoff")
         if not (math.isfinite(cutoff) and cutoff > 0):
             raise InputError("cutoff", cutoff, "a frequency > 0 Hz")
     cut = g.filter_cutoff if cutoff is None else float(cutoff)
