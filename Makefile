@@ -4,17 +4,27 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: run test bench venv clean test-fast
+.PHONY: run test bench venv clean test-fast warm
+
+FAST_TESTS := tests/model tests/test_docs.py tests/test_architecture.py tests/test_suite_hygiene.py
 
 run: $(STAMP)
 	$(BIN)/snowwheel validate
 
-test: $(STAMP)
+# set-up: the browser for the end-to-end test, and the compiled kernels warmed once (Numba's disk cache), so
+# that the parallel test workers load them instead of each compiling its own copy
+warm: $(STAMP)
 	@if [ -x scripts/setup_browser.sh ]; then scripts/setup_browser.sh; fi
-	$(BIN)/python -m pytest -q
+	$(BIN)/snowwheel validate > /dev/null
+	$(BIN)/snowwheel drive --machine forwarder-8w --snow M1 --depth 0.2 > /dev/null
 
+# the whole suite, in parallel on every core (pytest-xdist)
+test: warm
+	$(BIN)/python -m pytest -q -n auto
+
+# the edit loop: the model, the docs' equation map and the layer contracts (about a minute on 2 cores)
 test-fast: $(STAMP)
-	$(BIN)/python -m pytest -q -m "not slow" -x
+	$(BIN)/python -m pytest -q -n auto -m "not slow" -x $(FAST_TESTS)
 
 bench: $(STAMP)
 	$(BIN)/snowwheel bench
