@@ -13,16 +13,16 @@ def check_range(field: str, value: float, lo: float | None = None, hi: float | N
         v = float(value)
     except (TypeError, ValueError):
         raise InputError(field, value, "a number", source) from None
+    finite = math.isfinite(v)
+    if (finite and (lo is None or not (v < lo or (lo_open and v == lo)))
+            and (hi is None or not (v > hi or (hi_open and v == hi)))):
+        return v  # (the message below is only built for a value out of range: solve_pass checks 7 values)
     lo_s = "-inf" if lo is None else f"{lo:g}"
     hi_s = "inf" if hi is None else f"{hi:g}"
     rng = f"{'(' if lo_open or lo is None else '['}{lo_s}, {hi_s}{')' if hi_open or hi is None else ']'}"
     if unit:
         rng += f" {unit}"
     shown = value if type(value) in (int, float) else v
-    if not math.isfinite(v):   # the message shows a Python number, never a NumPy repr
+    if not finite:   # the message shows a Python number, never a NumPy repr
         raise InputError(field, shown, "a finite number in " + rng, source)
-    if lo is not None and (v < lo or (lo_open and v == lo)):
-        raise InputError(field, shown, rng, source)
-    if hi is not None and (v > hi or (hi_open and v == hi)):
-        raise InputError(field, shown, rng, source)
-    return v
+    raise InputError(field, shown, rng, source)
