@@ -7,6 +7,7 @@ to +1.5 kN between sinkages 0.3340 and 0.33425 m (measured with the force kernel
 exactly W. Before, every such slip raised not_converged and the machine's slip walk stopped at slip 0.03.
 """
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,12 +18,25 @@ from snowwheel.passes.run import SnowState, SolverOptions
 from snowwheel.snowpack import estimate_snow
 from snowwheel.traction import compiled as Cp
 from snowwheel.traction.driven import prepare, solve_driven
+from snowwheel.tyre.sizing import from_size_spec
 from snowwheel.tyre.tyre import resolve_tyre
 
 
-@pytest.fixture(scope="module")
-def case():
+def _jump_machine(tmp):
+    """forwarder-8w with the tyres these cases were found with: each axle's size rebuilt at its inflation with
+    agricultural lugs (sizing.from_size_spec; before issue 23 an axle's inflation rebuilt the catalogue tyre so),
+    kept in tyre files."""
     m = resolve_machine("forwarder-8w")
+    axles = []
+    for k, a in enumerate(m.axles):
+        path = from_size_spec(m.tyre_spec(k)).to_toml(tmp / f"axle{k + 1}.toml")
+        axles.append(replace(a, tyre=str(path), inflation=None))
+    return replace(m, axles=tuple(axles))
+
+
+@pytest.fixture(scope="module")
+def case(tmp_path_factory):
+    m = _jump_machine(tmp_path_factory.mktemp("tyres"))
     snow = estimate_snow(density=197.0, liquid_water=0.0, grain_type="RG", warn=False, name="cell 197")
     return m, snow, resolve_tyre(m.tyre_spec(0)), m.wheel_load(0)
 
@@ -94,7 +108,7 @@ def _grid_cases():
     """The forwarder's front tyre in virgin snow and its second axle in the front one's rut, over the densities
     and depths of the example map grid, at six slips."""
     m = resolve_machine("forwarder-8w")
-    t0, w0 = resolve_tyre(m.tyre_spec(0)), m.wheel_load(0)
+    t0, w0 = from_size_spec(m.tyre_spec(0)), m.wheel_load(0)
     out = []
     for rho in (175.0, 197.0, 250.0, 320.0):
         snow = estimate_snow(density=rho, liquid_water=0.0, grain_type="RG", warn=False, name=f"cell {rho:g}")

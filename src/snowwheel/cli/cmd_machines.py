@@ -111,6 +111,23 @@ def _peers(snow, tyre, curve):
                          slips=[r.slip for r in curve.rows] or [0.0], pass_number=curve.pass_number)
 
 
+DRIVE_CSV_CASE = ("machine", "snow", "depth_m", "slope_pct", "drawbar_load_N", "speed_m_s", "verdict", "slip",
+                  "spare_drawbar_pull_N", "max_slope_pct", "clearance_margin_m")
+DRIVE_CSV_AXLE = ("axle", "tyre", "driven", "pass", "wheel_load_N", "regime", "sinkage_m", "rut_depth_m",
+                  "drawbar_pull_N", "motion_resistance_N", "torque_Nm", "tractive_efficiency", "reason")
+
+
+def _echo_drive_csv(d: dict) -> None:
+    """``drive --format csv``: one row per axle, the case's figures repeated on each (units in the names)."""
+    import csv
+    import sys
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    w.writerow(DRIVE_CSV_CASE + tuple("axle_" + k if k in ("pass", "reason") else k for k in DRIVE_CSV_AXLE))
+    case = [d.get(k) for k in DRIVE_CSV_CASE]
+    for ax in d["axles"]:
+        w.writerow(["" if v is None else v for v in case + [ax.get(k) for k in DRIVE_CSV_AXLE]])
+
+
 def _print_peers(block: dict) -> None:
     """One line per peer under the traction table."""
     for m in block["models"]:
@@ -240,9 +257,16 @@ def register(app: typer.Typer) -> None:
                      fmt: Format = typer.Option(Format.table, "--format", help="table or json")):
         """Show a machine: every field, each axle, and the source of each value."""
         from ..machines import resolve_machine
+        from ..tyre import resolve_tyre
         m = resolve_machine(name)
         d = m.to_dict()
         d["wheel_loads_N"] = [m.wheel_load(k) for k in range(len(m.axles))]
+        tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
+        d["tyres"] = [{"axle": k + 1, "spec": m.tyre_spec(k), "name": t.name, "description": t.description,
+                       "inflation_Pa": t.inflation, "nominal_load_N": t.nominal_load, "radius_m": t.radius,
+                       "deflected_radius_m": t.deflected_radius, "rolling_radius_m": t.rolling_radius,
+                       "section_width_m": t.section_width, "lug_height_m": t.lug_height}
+                      for k, t in enumerate(tyres)]
         if fmt is Format.json:
             typer.echo(json.dumps(d, indent=2))
             return
@@ -262,6 +286,14 @@ def register(app: typer.Typer) -> None:
                       "-" if ax.inflation is None else f"{ax.inflation / 1e3:.4g}", f"{ax.load_share:.4g}",
                       f"{m.wheel_load(k):.0f}", "yes" if ax.driven else "no", str(ax.wheels), ax.track)
         console.print(a)
+        r = Table(title="tyres as the model uses them", header_style="bold")
+        for col in ("axle", "tyre", "inflation (kPa)", "load (N)", "r (m)", "r_d (m)", "r_0 (m)", "description"):
+            r.add_column(col, justify="right" if col != "description" else "left")
+        for x in d["tyres"]:
+            r.add_row(str(x["axle"]), x["name"], _fmt(x["inflation_Pa"], 1e-3, ".4g"),
+                      _fmt(x["nominal_load_N"], 1, ".0f"), f"{x['radius_m']:.4g}", f"{x['deflected_radius_m']:.4g}",
+                      f"{x['rolling_radius_m']:.4g}", x["description"])
+        console.print(r)
         if m.sources:
             s = Table(title="sources", header_style="bold")
             s.add_column("field")
@@ -283,7 +315,7 @@ def register(app: typer.Typer) -> None:
                                          "last (or of the pass that stopped it)"),
               snowpack: Optional[Path] = typer.Option(None, "--snowpack", help="layered snow cover: a snowpack TOML "
                                                       "file (instead of --snow and --depth)"),
-              fmt: Format = typer.Option(Format.table, "--format", help="table or json")):
+              fmt: Format = typer.Option(Format.table, "--format", help="table, json or csv (one row per axle)")):
         """Go or no-go of a machine in snow: the slip it runs at, its spare drawbar pull, the steepest slope,
         and the rut behind each axle."""
         import click
@@ -297,6 +329,8 @@ def register(app: typer.Typer) -> None:
                    snowpack=snowpack).to_dict()
         if fmt is Format.json:
             return _echo_json(d)
+        if fmt is Format.csv:
+            return _echo_drive_csv(d)
         colour = "green" if d["verdict"] == "go" else "red"
         console.print(f"[bold {colour}]{d['verdict']}[/bold {colour}]: {d['reason']}")
         snow_text = d["snow"]

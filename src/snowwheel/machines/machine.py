@@ -15,7 +15,9 @@ from ..units import to_si
 G = 9.80665  # standard gravity, m/s2
 _MASS = {"kg": 1.0, "t": 1000.0, "Mg": 1000.0}
 _NUM_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z%]*)\s*$")
-MACHINE_FIELDS = ("name", "description", "mass", "ground_clearance", "speed", "axle", "sources")
+MACHINE_FIELDS = ("name", "description", "mass", "ground_clearance", "speed", "belly_width", "belly_length", "axle",
+                  "sources")
+BELLY_WIDTH_DEFAULT = 1.0  # m, where a machine file gives none (a drive's notes say so)
 AXLE_FIELDS = ("position", "tyre", "inflation", "load_share", "driven", "wheels", "track")
 MAX_AXLES = 12
 SHARE_TOL = 0.005  # the axles' load shares must add up to 1 within this
@@ -55,8 +57,19 @@ class Machine:
     """Forward speed, m/s (it sets the snow's flow resistance pressure, Eq. 79)."""
     axles: tuple[Axle, ...]
     description: str = ""
+    belly_width: float | None = None
+    """Width of the belly between the ruts, m (machines.undercarriage); None: BELLY_WIDTH_DEFAULT, said in notes."""
+    belly_length: float | None = None
+    """Length of the belly, m; None: the wheelbase (first to last axle), at least the belly width."""
     sources: dict = field(default_factory=dict, compare=False)
     """Where each value comes from: field -> citation ('axle.2.load_share' for axle fields)."""
+
+    @property
+    def belly(self) -> tuple[float, float]:
+        """(width, length) of the belly, m: the file's, else BELLY_WIDTH_DEFAULT and the wheelbase."""
+        width = BELLY_WIDTH_DEFAULT if self.belly_width is None else self.belly_width
+        length = self.belly_length if self.belly_length is not None else max(self.axles[-1].position, width)
+        return width, length
 
     @property
     def weight(self) -> float:
@@ -80,6 +93,7 @@ class Machine:
     def to_dict(self) -> dict:
         return {"name": self.name, "description": self.description, "mass_kg": self.mass,
                 "ground_clearance_m": self.ground_clearance, "speed_m_s": self.speed,
+                "belly_width_m": self.belly[0], "belly_length_m": self.belly[1],
                 "axles": [{"axle": k + 1, "position_m": a.position, "tyre": a.tyre,
                            "inflation_Pa": a.inflation, "load_share": a.load_share, "driven": a.driven,
                            "wheels": a.wheels, "track": a.track} for k, a in enumerate(self.axles)],
@@ -111,6 +125,11 @@ class Machine:
         clearance = _quantity(d, "ground_clearance", lambda v, f, s: to_si(v, "length", f, s), 0.0, 3.0, "m", source)
         speed = _quantity(d, "speed", lambda v, f, s: to_si(v, "speed", f, s), 0.0, 30.0, "m/s", source,
                           lo_open=True)
+        belly = {}
+        for key in ("belly_width", "belly_length"):
+            if key in d:
+                belly[key] = _quantity(d, key, lambda v, f, s: to_si(v, "length", f, s), 0.0, 20.0, "m", source,
+                                       lo_open=True)
         raw = d.get("axle")
         if not isinstance(raw, list) or not raw or not all(isinstance(a, dict) for a in raw):
             raise InputError("axle", raw, "one or more [[axle]] tables, front to rear", source)
@@ -132,7 +151,7 @@ class Machine:
         if not isinstance(description, str):
             raise InputError("description", description, "a string", source)
         return cls(name=name.strip(), mass=mass, ground_clearance=clearance, speed=speed, axles=axles,
-                   description=description, sources=dict(sources))
+                   description=description, sources=dict(sources), **belly)
 
 
 def _quantity(d, key, convert, lo, hi, unit, source, lo_open=False, prefix=""):
@@ -189,9 +208,19 @@ def _axle(a: dict, k: int, source) -> Axle:
 
 
 def parse_grade(value) -> float:
-    """A slope as rise over run: a number (already a fraction), '10%', '5 deg' or '0.1', -."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
+    """A slope as rise over run: a number (already a fraction), '10%', '5 deg', '0.1', or a pint quantity
+    (dimensionless, e.g. 10 percent, or an angle, e.g. 5 degree), -."""
+    if isinstance(value, bool):
+        raise InputError("slope", value, "a grade like 10%, 5 deg or 0.1 (rise over run)")
+    if isinstance(value, (int, float)):
         g = float(value)
+    elif hasattr(value, "m_as") and hasattr(value, "dimensionality"):  # a pint Quantity: a grade or an angle
+        if value.dimensionality:
+            raise InputError("slope", str(value), "a grade (dimensionless, e.g. 10 percent) or an angle (e.g. 5 degree)")
+        try:  # percent and plain numbers are unitless (a grade); degree and radian are angles
+            g = float(value.m_as("dimensionless")) if value.unitless else math.tan(float(value.m_as("radian")))
+        except Exception:   # a non-scalar magnitude
+            raise InputError("slope", str(value), "a scalar grade or angle") from None
     else:
         m = _NUM_UNIT.match(str(value))
         if not m or m.group(2) not in ("", "%", "deg"):

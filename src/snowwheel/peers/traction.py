@@ -120,17 +120,28 @@ def peer_traction(*, snow, tyre="trelleborg-4.00-8", load: float, depth: float, 
                                               "none is drawn for a wheel in a rut",))
     K = ASSUMED_SHEAR_MODULUS_K if shear_modulus is None else shear_modulus
     snow = resolve_snow(snow)
+    from ..errors import InputError
     curves = []
     for model, law in peers:
-        if model == "bekker-janosi":
-            curves.append(bekker_janosi_curve(snow=snow, tyre=tyre, load=load, depth=depth, slips=slips, law=law,
-                                              shear_modulus=K))
-        elif model == "wong-reece-janosi":
-            curves.append(wong_reece_curve(snow=snow, tyre=tyre, load=load, depth=depth, slips=slips, law=law,
-                                           shear_modulus=K))
-        elif model == "crrel-nrmm":
-            curves.append(crrel_traction_unavailable(depth=depth, density=snow.density))
-        else:
-            from ..errors import InputError
+        if model not in ("bekker-janosi", "wong-reece-janosi", "crrel-nrmm"):
             raise InputError("peer", model, "'bekker-janosi', 'wong-reece-janosi' or 'crrel-nrmm'")
+        try:
+            if model == "bekker-janosi":
+                curves.append(bekker_janosi_curve(snow=snow, tyre=tyre, load=load, depth=depth, slips=slips, law=law,
+                                                  shear_modulus=K))
+            elif model == "wong-reece-janosi":
+                curves.append(wong_reece_curve(snow=snow, tyre=tyre, load=load, depth=depth, slips=slips, law=law,
+                                               shear_modulus=K))
+            else:
+                curves.append(crrel_traction_unavailable(depth=depth, density=snow.density))
+        except InputError as exc:  # a peer outside its own range of validity: no curve, the reason instead
+            curves.append(peer_outside_range(model, law, str(exc)))
     return PeerTraction(curves=tuple(curves))
+
+
+def peer_outside_range(model: str, law: str, reason: str) -> PeerCurve:
+    """A peer that cannot be evaluated for this case (its snow parameters do not reach the tyre's size, e.g. the
+    Bekker-Wong two-plate fit at a plate radius of half the tread width): no rows, the reason in the notes."""
+    return PeerCurve(name=model, label=f"{model} ({law or 'n/a'}): not computed", law=law, rows=(), failed=(),
+                     towed_slip=math.nan, max_drawbar_pull=math.nan, max_pull_slip=math.nan,
+                     notes=(f"not computed for this case: {reason}",), available=False)

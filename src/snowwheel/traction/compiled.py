@@ -15,10 +15,12 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import O_FY, O_FZ, O_THCS, O_THTAU, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD, P_SCOP
+from ..forces.layout import (O_FY, O_FZ, O_T, O_THCS, O_THMAX, O_THTAU, P_A, P_DEPTH, P_FIRST, P_LOAD, P_R, P_R0,
+                             P_RD, P_SCOP, P_TLIM)
 from ..forces.resultants import evaluate
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
+from .bound import bounded_wheel, contact_area
 from .ground import ground_pull
 
 SCAN_POINTS = 16         # log-spaced sinkages from SCAN_LOW z_max to z_max where F_z = W is first bracketed
@@ -389,7 +391,17 @@ def machine_at_slip(prms, table, fx, fw, fq, gx, gw, gq, rtol, ftol, slip, drive
         if not Ch.pass_fields(res[k], outs[k], prm, load, bare[k], diff_b[k], fields[k]):
             status[k] = NOT_FINITE
             return k + 1, net
-        net += wheels[k] * outs[k, O_FY]
-        if driven[k] and status[k] == GROUND:
-            net += wheels[k] * ground_pull(slip, fields[k, F_GROUND], ground[k], table)[0]
+        if not driven[k]:
+            net += wheels[k] * outs[k, O_FY]
+            continue
+        pull = outs[k, O_FY]
+        torque = -outs[k, O_T]
+        if status[k] == GROUND:
+            g_pull, g_torque = ground_pull(slip, fields[k, F_GROUND], ground[k], table)
+            pull += g_pull
+            torque += g_torque
+        if prm[P_TLIM] > 0.5:  # the driven wheel's bounds (traction.bound), as traction.driven's result
+            area = contact_area(Eq.entry_from_sinkage(res[k, Ch.R_Z], prm), outs[k, O_THMAX], prm[P_R], prm[P_A])
+            pull = bounded_wheel(pull, torque, prm[P_R0], load, area, table)[0]
+        net += wheels[k] * pull
     return n, net

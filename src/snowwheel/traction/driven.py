@@ -34,6 +34,7 @@ from ..solver.pack import TRACTION_LIMITS, pack_parameters
 from ..tyre.tyre import Tyre, resolve_tyre
 from . import compiled as Cp
 from .compiled import SCAN_LOW, SCAN_POINTS  # noqa: F401  (the scan of F_z - W, traction.compiled)
+from .bound import BOUND_NAMES, bounded_wheel, contact_area
 from .ground import ground_forces
 
 TREAD_SHEAR_MODELS = {"none": 0.0, "janosi-hanamoto": 1.0, "oida": 2.0}
@@ -109,6 +110,10 @@ class DrivenResult:
     discontinuity: bool = False
     """True where F_z(z) jumps across W at this slip: the wheel sits at the jump, on the side where the snow
     carries the load (docs/model.md E3), and vertical_force exceeds the load by the jump's step."""
+    traction_bound: str = "none"
+    """The traction bound that acts (traction.bound): 'none', 'mohr-coulomb' (the gross traction at the snow's
+    Mohr-Coulomb strength on the contact area) or 'drawbar-coefficient' (DP / W at tan 32 deg, Diamond & Bader
+    1955)."""
 
     def next_state(self) -> SnowState:
         """The snow this wheel leaves for the next one in its rut."""
@@ -123,7 +128,8 @@ class DrivenResult:
              "gross_traction_N": self.gross_traction, "motion_resistance_N": self.motion_resistance,
              "tractive_efficiency": self.tractive_efficiency, "final_length_m": self.final_length,
              "next_depth_m": self.next_depth, "carried_compression_m": self.carried_compression,
-             "depth_m": self.depth, "pass": self.pass_number, "evaluations": self.evaluations}
+             "depth_m": self.depth, "pass": self.pass_number, "evaluations": self.evaluations,
+             "traction_bound": self.traction_bound}
         return {k: _json_number(v) for k, v in d.items()}
 
 
@@ -135,9 +141,10 @@ def _json_number(v):
 
 def tractive_efficiency(drawbar_pull: float, axle_torque: float, slip: float, rolling_radius: float,
                         torque_floor: float = 0.0) -> float:
-    """Tractive efficiency F_y v / (M omega) with v / omega from Eq. 3 (advance per radian); NaN where
-    M <= torque_floor (no axle power: towed, within the solver's torque tolerance, or braked)."""
-    if not axle_torque > torque_floor:
+    """Tractive efficiency F_y v / (M omega) with v / omega from Eq. 3 (advance per radian), in [0, 1]; NaN where
+    M <= torque_floor (no axle power: towed, within the solver's torque tolerance, or braked), where the drawbar
+    pull is negative (the axle takes power and gives no drawbar power) or where the wheel skids (i < 0)."""
+    if not axle_torque > torque_floor or drawbar_pull < 0.0 or slip < 0.0:
         return math.nan
     return drawbar_pull * advance_per_radian(rolling_radius, slip) / axle_torque
 
@@ -286,6 +293,11 @@ def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z
     torque = -float(out[Lay.O_T]) + g_torque
     pull = float(out[Lay.O_FY]) + g_pull
     r0 = tyre.rolling_radius
+    bound = 0
+    if ps.prm[Lay.P_TLIM] > 0.5:  # the driven wheel's bounds (traction.bound), off with the printed model's "none"
+        area = contact_area(Eq.entry_from_sinkage(z, ps.prm), float(out[Lay.O_THMAX]), ps.prm[Lay.P_R],
+                            ps.prm[Lay.P_A])
+        pull, torque, bound = bounded_wheel(pull, torque, r0, load, area, ps.table)
     return DrivenResult(slip=slip, regime=regime, reason="", sinkage=z, load=load, vertical_force=f["vertical_force"],
                         ground_force=f["ground_force"], drawbar_pull=pull, axle_torque=torque,
                         gross_traction=torque / r0, motion_resistance=torque / r0 - pull,
@@ -294,7 +306,7 @@ def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z
                         carried_compression=f["carried_compression"], depth=state.depth,
                         pass_number=state.pass_number, evaluations=ps.count,
                         components={**_components(out), "ground_Fy_N": g_pull, "ground_torque_Nm": g_torque},
-                        discontinuity=discontinuity)
+                        discontinuity=discontinuity, traction_bound=BOUND_NAMES[int(bound)])
 
 
 def _components(out: np.ndarray) -> dict:

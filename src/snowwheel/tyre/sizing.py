@@ -351,8 +351,8 @@ def at_operating_point(tyre: Tyre, *, inflation=None, load=None) -> Tyre:
                          f"an operating point the tyre can carry ({exc})") from None
 
 
-def from_size_spec(spec: str, *, load=None) -> Tyre:
-    """A tyre from 'MARKING@INFLATION,LOAD' (e.g. '600/55-26.5@250kPa,45kN'); ``load`` where the spec has none."""
+def spec_operating_point(spec: str) -> tuple[str, str | None, str | None]:
+    """'HEAD@INFLATION,LOAD' split into (head, inflation, load) strings (None where not given)."""
     head, _, tail = str(spec).partition("@")
     values = [v.strip() for v in tail.split(",") if v.strip()]
     infl = ld = None
@@ -364,10 +364,16 @@ def from_size_spec(spec: str, *, load=None) -> Tyre:
             ld = v
         else:
             raise InputError("tyre", spec, "MARKING@INFLATION,LOAD with units, e.g. 600/55-26.5@250kPa,45kN")
+    return head.strip(), infl, ld
+
+
+def from_size_spec(spec: str, *, load=None) -> Tyre:
+    """A tyre from 'MARKING@INFLATION,LOAD' (e.g. '600/55-26.5@250kPa,45kN'); ``load`` where the spec has none."""
+    head, infl, ld = spec_operating_point(spec)
     if infl is None:
         raise InputError("tyre", spec, "a built-in tyre, a tyre file, or a size marking with its inflation and load, "
                          "e.g. 600/55-26.5@250kPa,45kN")
     ld = ld if ld is not None else load
     if ld is None:
         raise InputError("tyre", spec, "a load after the inflation, e.g. 600/55-26.5@250kPa,45kN")
-    return tyre_from_size(head.strip(), inflation=infl, load=ld)
+    return tyre_from_size(head, inflation=infl, load=ld)

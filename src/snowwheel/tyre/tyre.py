@@ -306,7 +306,18 @@ def resolve_tyre(tyre, *, files: bool = True) -> Tyre:
     s = str(tyre).strip()
     if s in tyres:
         return tyres[s]
-    from .sizing import from_size_spec, is_size_marking
+    from .sizing import at_operating_point, from_size_spec, is_size_marking, spec_operating_point
+    if "@" in s:  # a catalogue tyre at another operating point keeps its tread (lugs, construction, measured radii)
+        head, infl, ld = spec_operating_point(s)
+        base = tyres[head] if head in tyres else (_by_marking(head) if is_size_marking(head) else None)
+        if base is not None and base.section_width is not None and base.inflation is not None:
+            if infl is None:
+                from ..errors import InputError
+                raise InputError("tyre", s, f"an inflation after '@' for the catalogue tyre {base.name}, e.g. "
+                                 f"{base.name}@250kPa,40kN")
+            t = at_operating_point(base, inflation=infl, load=ld)
+            return t.replace(description=f"{base.description}; at {t.inflation / 1e3:.4g} kPa, "
+                             f"{t.nominal_load / 1e3:.4g} kN (moved by the Smiley & Horne deflection)")
     if is_size_marking(s):
         if "@" not in s:
             found = _by_marking(s)
