@@ -202,16 +202,17 @@ def test_cli_drive_passes_and_snowpack():
 
 
 def _synthetic_steepest(monkeypatch, spare_of_grade, grade=0.0):
-    """drive._max_grade on a spare pull given as a function of grade (each walk answers it at its grade)."""
+    """limits._max_grade on a spare pull given as a function of grade (each walk answers it at its grade)."""
     import importlib
     from types import SimpleNamespace
 
-    D = importlib.import_module("snowwheel.machines.drive")  # the module (the package exports the function)
+    limits = importlib.import_module("snowwheel.machines.limits")
+    from snowwheel.machines.walk import _Walk
 
     def walk(ch, operating=True, sign_only=False):
-        return D._Walk(spare=spare_of_grade(ch), spare_slip=0.1)
-    monkeypatch.setattr(D, "_walk", walk)
-    return D._max_grade(lambda g: g, SimpleNamespace(weight=1e4), 0.0, grade, D._Walk(spare=spare_of_grade(grade)))
+        return _Walk(spare=spare_of_grade(ch), spare_slip=0.1)
+    monkeypatch.setattr(limits, "_walk", walk)
+    return limits._max_grade(lambda g: g, SimpleNamespace(weight=1e4), 0.0, grade, _Walk(spare=spare_of_grade(grade)))
 
 
 def test_steepest_slope_search_finds_the_first_sign_change(monkeypatch):

@@ -249,6 +249,18 @@ def test_cli_machine_list_show_and_bad_file(tmp_path):
     assert p.returncode == 2 and "mass" in p.stderr and len(p.stderr.strip().splitlines()) == 1
 
 
+def test_drive_result_to_frame_has_one_row_per_axle_with_units_in_the_columns():
+    go = drive(RIG, snow="M1", depth=0.15)
+    df = go.to_frame()
+    assert len(df) == len(go.axles) and list(df["axle"]) == [a.axle for a in go.axles]
+    assert list(df.columns) == list(go.axles[0].to_json())
+    assert {"wheel_load_N", "sinkage_m", "rut_depth_m", "drawbar_pull_N", "torque_Nm"} <= set(df.columns)
+    assert df["drawbar_pull_N"].tolist() == [a.drawbar_pull for a in go.axles]
+    stuck = drive(RIG, snow="M1", depth=0.25)          # the immobilized axle's forces: NaN, not None
+    last = stuck.to_frame().iloc[-1]
+    assert last["regime"] == "immobilized" and math.isnan(last["drawbar_pull_N"])
+
+
 def test_snow_deeper_than_the_wheel_is_a_no_go_not_an_error():
     # r_d + r of the test tyre is 0.1946 + 0.2037 = 0.398 m
     res = drive(RIG, snow="M1", depth=0.5)

@@ -130,7 +130,7 @@ def test_compiled_machine_and_python_wheel_agree_where_the_snow_bound_binds():
 
     sys.path.insert(0, str(Path(__file__).parents[1] / "machines"))
     reference = importlib.import_module("reference_drive")
-    D = importlib.import_module("snowwheel.machines.drive")
+    C = importlib.import_module("snowwheel.machines.chain")
     m = resolve_machine("forwarder-8w")
     try:
         tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
@@ -139,7 +139,7 @@ def test_compiled_machine_and_python_wheel_agree_where_the_snow_bound_binds():
     assert ground_traction_ratios(0.3, 1e12)[0] == pytest.approx(0.787249, abs=2e-6)
     assert math.tan(0.426) == pytest.approx(0.453789, abs=2e-6)
     snow, opt = resolve_snow("M3"), SolverOptions()
-    new = D._Chain(m, snow, 0.4, 0.0, m.speed, opt, 0.0, {}, None, D._Count(), D._Guesses(len(m.axles)), tyres)
+    new = C._Chain(m, snow, 0.4, 0.0, m.speed, opt, 0.0, {}, None, C._Count(), C._Guesses(len(m.axles)), tyres)
     old = reference._Chain(m, snow, 0.4, 0.0, m.speed, opt)
     assert [r.regime for r in old.run(0.3)] == ["snow", "ground", "ground", "ground"]
     assert new.net(0.3) == pytest.approx(old.net(0.3), abs=1e-6 * m.weight)

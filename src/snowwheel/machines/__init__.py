@@ -1,7 +1,8 @@
 """Whole machines in snow: machine files, axles in the rut, the longitudinal equilibrium, go or no-go
 (docs/machines.md)."""
 from .machine import Axle, Machine, builtin_names, parse_grade, resolve_machine
-from .drive import AxleResult, DriveResult, drive, drive_passes
+from .drive import drive, drive_passes
+from .results import AxleResult, DriveResult
 
 __all__ = ["Axle", "Machine", "builtin_names", "parse_grade", "resolve_machine", "AxleResult", "DriveResult", "drive",
            "drive_passes"]
