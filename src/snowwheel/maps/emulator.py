@@ -16,6 +16,7 @@ model's regimes reorder between nodes), the nearest column alone answers, and th
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -176,6 +177,12 @@ class Table:
         if getattr(self, "_arrays", None) is None:
             self._arrays = _arrays(self.density, self.liquid_water, self.slope, self.columns)
         return self._arrays
+
+
+@functools.lru_cache(maxsize=2)
+def parsed_table(table_json: str) -> Table:
+    """The table of a JSON text, parsed (and its lookup arrays built) once per process."""
+    return Table.from_json(table_json)
 
 
 def utf8_cut(text: str, width: int) -> bytes:
