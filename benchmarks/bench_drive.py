@@ -134,7 +134,7 @@ def main(argv=None) -> None:
             total[k][2] += a.repeat
             print(f"{label:44s} {k:7s} {1e3 * dt:9.1f} {1e3 * float(np.mean(walls[k])):9.1f} {n:7d} {n / dt:9.0f}  "
                   f"{r.verdict}, "
-                  f"{r.spare_drawbar_pull:.0f} N, {100 * r.max_grade:.2f} %")
+                  f"{r.spare_drawbar_pull:.0f} N, {100 * r.max_slope:.2f} %")
         t_old, t_new = np.mean(times["old"]), np.mean(times["new"])
         print(f"{'':44s} new/old: {t_old / t_new:.1f}x calls/s, "
               f"{(out['new'][1] / t_new) / (out['old'][1] / t_old):.2f}x solves/s")

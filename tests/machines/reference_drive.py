@@ -109,7 +109,7 @@ class DriveResult:
     spare_drawbar_pull: float
     """The most the machine pulls beyond its resistances, at any slip it can reach, N (negative: short of
     balance by this much; for a machine without a driven axle, minus the tow force it needs)."""
-    max_grade: float
+    max_slope: float
     """Steepest slope climbable (spare drawbar pull zero), rise over run, -; NaN where slope cannot help
     (immobilized, belly, no driven axle)."""
     clearance_margin: float
@@ -128,8 +128,8 @@ class DriveResult:
                 "drawbar_load_N": self.drawbar_load, "speed_m_s": self.speed, "verdict": self.verdict,
                 "reason": self.reason, "slip": num(self.slip), "motion_resistance_N": num(self.motion_resistance),
                 "grade_resistance_N": self.grade_resistance, "spare_drawbar_pull_N": num(self.spare_drawbar_pull),
-                "max_slope_pct": num(100.0 * self.max_grade),
-                "max_slope_at_search_limit": abs(self.max_grade) == 1.0,
+                "max_slope_pct": num(100.0 * self.max_slope),
+                "max_slope_at_search_limit": abs(self.max_slope) == 1.0,
                 "clearance_margin_m": num(self.clearance_margin),
                 "provenance": PROVENANCE, "notes": list(self.notes), "axles": [a.to_json() for a in self.axles]}
 
@@ -354,7 +354,7 @@ def drive(machine, *, snow, depth: float, slope=0.0, drawbar_load: float = 0.0, 
             rs = ch.run(w.stuck_slip)
             return DriveResult(**base, verdict="no-go", reason=f"{w.stuck}, before the driven wheels pull enough",
                                slip=math.nan, motion_resistance=math.nan,
-                               spare_drawbar_pull=w.spare if math.isfinite(w.spare) else math.nan, max_grade=math.nan,
+                               spare_drawbar_pull=w.spare if math.isfinite(w.spare) else math.nan, max_slope=math.nan,
                                clearance_margin=math.nan, axles=rs)
         if not math.isfinite(w.spare):
             raise EquilibriumError("not_converged", f"no slip tried ({len(w.failed)} from {w.failed[0]:g} to "
@@ -366,7 +366,7 @@ def drive(machine, *, snow, depth: float, slope=0.0, drawbar_load: float = 0.0, 
                            reason=(f"no slip balances: at best (slip {w.spare_slip:.3g}) all wheels together pull "
                                    f"{_n(w.spare + ch.grade_force + ch.drawbar_load)}, {_n(-w.spare)} short of the "
                                    f"{_n(ch.grade_force + ch.drawbar_load)} of grade and drawbar load"),
-                           slip=math.nan, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare, max_grade=mg,
+                           slip=math.nan, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare, max_slope=mg,
                            clearance_margin=_clearance(m, rs), axles=rs, notes=_notes(ch, w, mg))
     rs = ch.run(w.slip)
     margin = _clearance(m, rs)
@@ -377,16 +377,16 @@ def drive(machine, *, snow, depth: float, slope=0.0, drawbar_load: float = 0.0, 
                                    f"below the snow surface, deeper than the ground clearance "
                                    f"{m.ground_clearance:.3g} m"),
                            slip=w.slip, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare,
-                           max_grade=math.nan, clearance_margin=margin, axles=rs)
+                           max_slope=math.nan, clearance_margin=margin, axles=rs)
     mg = _max_grade(m, snow, depth, speed, options, drawbar_load, grade, w)
     return DriveResult(**base, verdict="go",
                        reason=(f"runs at slip {w.slip:.3g} with {_n(w.spare)} of drawbar pull to spare and "
                                f"{margin:.3g} m of ground clearance"),
-                       slip=w.slip, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare, max_grade=mg,
+                       slip=w.slip, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare, max_slope=mg,
                        clearance_margin=margin, axles=rs, notes=_notes(ch, w, mg))
 
 
-def _notes(ch: _Chain, w: _Walk, max_grade: float) -> tuple[str, ...]:
+def _notes(ch: _Chain, w: _Walk, max_slope: float) -> tuple[str, ...]:
     """Where the margins rest on the model's unbounded traction (docs/traction.md): a driven wheel pulling more
     than its load at the slip of the largest pull, the steepest slope at the search limit."""
     notes = []
@@ -397,7 +397,7 @@ def _notes(ch: _Chain, w: _Walk, max_grade: float) -> tuple[str, ...]:
                              f"at slip {w.spare_slip:.3g} (pass {r.pass_number}): the published model does not bound "
                              "traction by the snow's shear strength, so the spare pull and the steepest slope are "
                              "likely too high (docs/traction.md)")
-    if abs(max_grade) == 1.0:
+    if abs(max_slope) == 1.0:
         notes.append("the steepest slope is the search limit (100 %), not a found balance")
     return tuple(notes)
 
@@ -414,7 +414,7 @@ def _towed_only(m: Machine, ch: _Chain, base: dict) -> DriveResult:
     rs = ch.run(0.0)
     if rs[-1].regime == "immobilized":
         return DriveResult(**base, verdict="no-go", reason=rs[-1].reason, slip=math.nan, motion_resistance=math.nan,
-                           spare_drawbar_pull=math.nan, max_grade=math.nan, clearance_margin=math.nan, axles=rs)
+                           spare_drawbar_pull=math.nan, max_slope=math.nan, clearance_margin=math.nan, axles=rs)
     mr = _total_mr(rs)
     margin = _clearance(m, rs)
     need = mr + ch.grade_force + ch.drawbar_load
@@ -425,7 +425,7 @@ def _towed_only(m: Machine, ch: _Chain, base: dict) -> DriveResult:
     else:
         verdict, reason = "go", f"no driven axle: it moves when towed with {_n(need)}"
     return DriveResult(**base, verdict=verdict, reason=reason, slip=math.nan, motion_resistance=mr,
-                       spare_drawbar_pull=-need, max_grade=math.nan, clearance_margin=margin, axles=rs)
+                       spare_drawbar_pull=-need, max_slope=math.nan, clearance_margin=margin, axles=rs)
 
 
 def _message(exc: EquilibriumError) -> str:

@@ -72,10 +72,10 @@ def test_drive_agrees_with_the_algorithm_it_replaced(machine, snow, depth, grade
     # the steepest slope: Brent to 1e-4 in grade there, a bracket of 1e-4 here (or the same search limit);
     # where the spare pull has several zeros in grade (jumps of the traction model) the old Brent search may
     # end at a later one (or at a touch of zero): the new one must then be a sign change of the spare pull
-    assert (abs(new.max_grade) == 1.0) == (abs(old.max_grade) == 1.0)
-    if not _close(new.max_grade, old.max_grade, 1e-3):
-        below = drive(machine, snow=snow, depth=depth, slope=new.max_grade - 2e-4)
-        above = drive(machine, snow=snow, depth=depth, slope=new.max_grade + 2e-4)
+    assert (abs(new.max_slope) == 1.0) == (abs(old.max_slope) == 1.0)
+    if not _close(new.max_slope, old.max_slope, 1e-3):
+        below = drive(machine, snow=snow, depth=depth, slope=new.max_slope - 2e-4)
+        above = drive(machine, snow=snow, depth=depth, slope=new.max_slope + 2e-4)
         assert (below.spare_drawbar_pull >= 0.0) == (new.spare_drawbar_pull >= 0.0)
         assert (above.spare_drawbar_pull >= 0.0) != (new.spare_drawbar_pull >= 0.0)
     assert _close(new.clearance_margin, old.clearance_margin, 1e-4)

@@ -65,8 +65,8 @@ def test_verdict_flips_with_slope_at_the_steepest_slope():
     # M1 0.10 m: the front-drive rig goes on level ground (in 0.15 m its front pull falls short of the towed
     # rear's motion resistance: a no-go)
     level = drive(FRONT, snow="M1", depth=0.10)
-    assert level.verdict == "go" and 0.0 < level.max_grade < 1.0 and not level.max_grade_at_jump
-    g = level.max_grade
+    assert level.verdict == "go" and 0.0 < level.max_slope < 1.0 and not level.max_slope_at_jump
+    g = level.max_slope
     below = drive(FRONT, snow="M1", depth=0.10, slope=g - 0.003)
     above = drive(FRONT, snow="M1", depth=0.10, slope=g + 0.003)
     assert below.verdict == "go"
@@ -79,8 +79,8 @@ def test_verdict_flips_with_slope_at_the_steepest_slope():
                                  rel=0.5)
     # the steepest slope found from the slope below it agrees to the search tolerance; from the no-go above
     # it the search runs downwards to the same grade
-    assert below.max_grade == pytest.approx(g, abs=5e-4)
-    assert above.max_grade == pytest.approx(g, abs=5e-4)
+    assert below.max_slope == pytest.approx(g, abs=5e-4)
+    assert above.max_slope == pytest.approx(g, abs=5e-4)
     # the first sign change from level: the spare pull is not negative at any grade between
     for frac in (0.25, 0.5, 0.75):
         assert drive(FRONT, snow="M1", depth=0.10, slope=frac * g).spare_drawbar_pull >= 0.0
@@ -97,8 +97,8 @@ def test_steepest_slope_at_a_jump_of_the_spare_pull():
     except UnknownNameError as exc:
         pytest.skip(f"{name}: a tyre does not resolve here: {exc}")
     level = drive(name, snow="M1", depth=0.15)
-    g = level.max_grade
-    assert level.verdict == "go" and 0.0 < g < 1.0 and level.max_grade_at_jump
+    g = level.max_slope
+    assert level.verdict == "go" and 0.0 < g < 1.0 and level.max_slope_at_jump
     assert level.to_dict()["max_slope_at_jump"] is True and level.to_dict()["max_slope_at_search_limit"] is False
     assert any("jumps across zero at the steepest slope" in n for n in level.notes)
     # across the reported grade (bracketed to 1e-4) the spare pull changes sign by far more than the smooth
@@ -123,14 +123,21 @@ def test_drawbar_load_counts_like_grade_resistance():
     assert sum(x.drawbar_pull for x in a.axles) == pytest.approx(50.0, abs=1e-3 * m.weight)
 
 
-def test_belly_ploughs_when_the_wheels_sink_below_the_clearance(tmp_path):
+def test_belly_in_the_snow_drags_and_a_light_rig_is_high_centred(tmp_path):
+    # the 530 kg rig with a 0.10 m clearance (the file gives no belly: 1 m wide, the 1 m wheelbase long) in
+    # 0.15 m of M1: 45 mm of snow stand above the belly, whose compression (Eq. 39) carries more than the weight
     p = tmp_path / "low.toml"
     p.write_text(RIG.read_text().replace('ground_clearance = "0.25 m"', 'ground_clearance = "0.10 m"'))
     res = drive(p, snow="M1", depth=0.15)
-    assert res.verdict == "no-go" and "belly ploughs" in res.reason
-    assert res.clearance_margin < 0.0
+    assert res.verdict == "no-go" and res.reason.startswith("belly: high-centred")
+    assert res.clearance_margin < 0.0 and res.undercarriage_drag > 0.0
     deepest = max(a.wheel_depth for a in res.axles)
     assert res.clearance_margin == pytest.approx(0.10 - deepest, abs=1e-12)
+    # a narrow belly (0.05 m, a frame rail) only drags: go, with the drag in the resistance and the reason
+    p.write_text(RIG.read_text().replace('ground_clearance = "0.25 m"', 'ground_clearance = "0.10 m"\n'
+                                         'belly_width = "0.05 m"'))
+    res = drive(p, snow="M1", depth=0.15)
+    assert res.verdict == "go" and "undercarriage drag" in res.reason and res.undercarriage_drag > 0.0
 
 
 def test_grades():
@@ -284,28 +291,23 @@ def test_cli_numerical_failure_exits_3(monkeypatch, capsys):
     assert len(err) == 1 and "not_converged" in err[0] and "axle 3" in err[0]
 
 
-def test_a_driven_axle_pulling_more_than_its_load_is_noted():
-    # wet snow M5: Table 10's shear strength at zero normal pressure lets the front wheels pull 1.10 times
-    # their load at the slip of the largest pull (docs/traction.md: 1435.4 N of 1300 N at slip 0.9, first pass)
+def test_a_driven_axle_at_a_traction_bound_is_noted():
+    # wet snow M5: Table 10's strength at zero normal pressure let the front wheels pull 1.10 times their load
+    # (1435.4 N of 1300 N at slip 0.9); now they stop at the drawbar-coefficient bound tan 32 deg W = 812.3 N
+    # (docs/traction.md D5), which the notes say
     res = drive(FRONT, snow="M5", depth="15 cm")
     assert res.depth == pytest.approx(0.15)
-    [note] = [n for n in res.notes if "times its load" in n]
-    assert note.startswith("axle 1 pulls 1.10 times its load") and "snow regime" in note and "Table 10" in note
-    # dry M1: no axle pulls its load, no note
-    front = drive(FRONT, snow="M1", depth=0.10)
-    assert front.notes == ()
-    # the ground regime (M1 0.04 m): the ground's traction (at most 0.88 of the ground's share, Brixius, and
-    # less where M1's Table 10 strength on the footprint is lower) keeps the pull below the load: no note
-    thin = drive(FRONT, snow="M1", depth=0.04)
-    assert thin.axles[0].regime == "ground" and thin.notes == ()
-    # wet M6 0.02 m: at the slip of the largest pull the front wheels are in the ground regime and pull more
-    # than their load (M6's strength at zero normal pressure keeps the snow's bound on the ground's traction
-    # above Brixius's; the driven wheel alone, solve_driven, gives the same ratio); the note names both readings
+    [note] = [n for n in res.notes if "traction bound" in n]
+    assert "axle 1 " in note and "drawbar-coefficient" in note and "Diamond & Bader 1955" in note
+    front = resolve_machine(FRONT).wheel_load(0)
+    slip = float(note.split("largest pull (")[1].split(")")[0])
+    alone = solve_driven(snow="M5", load=front, speed=0.42, state=SnowState(depth=0.15), slip=slip)
+    assert alone.drawbar_pull == pytest.approx(math.tan(math.radians(32.0)) * front, rel=1e-9)
+    assert alone.traction_bound == "drawbar-coefficient"
+    # dry M1: the front wheels pull 0.16 of their load, far from any bound: no note
+    assert not any("traction bound" in n for n in drive(FRONT, snow="M1", depth=0.10).notes)
+    # wet M6 0.02 m, the ground regime (they pulled 2.72 times their load): at the bound too
     wet = drive(FRONT, snow="M6", depth=0.02)
-    [note] = [n for n in wet.notes if "times its load" in n]
-    load = resolve_machine(FRONT).wheel_load(0)
-    slip = float(note.split(" at slip ")[1].split(" ")[0])
-    alone = solve_driven(snow="M6", load=load, speed=0.42, state=SnowState(depth=0.02), slip=slip)
-    assert alone.regime == "ground" and alone.drawbar_pull > load
-    assert note.startswith(f"axle 1 pulls {alone.drawbar_pull / load:.2f} times its load")
-    assert "ground regime" in note and "cone index 5 MPa" in note and "Table 10" in note
+    assert any("traction bound" in n for n in wet.notes)
+    assert all(a.drawbar_pull <= math.tan(math.radians(32.0)) * a.wheels * a.wheel_load * (1 + 1e-9)
+               for a in wet.axles)

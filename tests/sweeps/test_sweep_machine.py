@@ -58,7 +58,7 @@ def test_each_case_is_drive(grid):
         cls = str(ds["reason_class"].values[at])
         assert r.reason.startswith(WORDING[cls]), (m, depth, slope_pct, cls, r.reason)
         seen.add(cls)
-        for var, want in (("spare_drawbar_pull_N", r.spare_drawbar_pull), ("max_slope_pct", 100.0 * r.max_grade),
+        for var, want in (("spare_drawbar_pull_N", r.spare_drawbar_pull), ("max_slope_pct", 100.0 * r.max_slope),
                           ("slip", r.slip), ("motion_resistance_N", r.motion_resistance),
                           ("clearance_margin_m", r.clearance_margin)):
             got = float(ds[var].values[at])

@@ -112,9 +112,11 @@ def _peers(snow, tyre, curve):
 
 
 DRIVE_CSV_CASE = ("machine", "snow", "depth_m", "slope_pct", "drawbar_load_N", "speed_m_s", "verdict", "slip",
-                  "spare_drawbar_pull_N", "max_slope_pct", "clearance_margin_m")
+                  "spare_drawbar_pull_N", "undercarriage_drag_N", "max_slope_pct", "max_descent_pct",
+                  "clearance_margin_m")
 DRIVE_CSV_AXLE = ("axle", "tyre", "driven", "pass", "wheel_load_N", "regime", "sinkage_m", "rut_depth_m",
-                  "drawbar_pull_N", "motion_resistance_N", "torque_Nm", "tractive_efficiency", "reason")
+                  "drawbar_pull_N", "motion_resistance_N", "torque_Nm", "tractive_efficiency", "traction_bound",
+                  "reason")
 
 
 def _echo_drive_csv(d: dict) -> None:
@@ -347,7 +349,9 @@ def register(app: typer.Typer) -> None:
                                      ("motion_resistance_N", "motion resistance (N)", 1, ".0f"),
                                      ("grade_resistance_N", "grade resistance (N)", 1, ".0f"),
                                      ("spare_drawbar_pull_N", "spare drawbar pull (N)", 1, ".0f"),
+                                     ("undercarriage_drag_N", "undercarriage drag (N)", 1, ".0f"),
                                      ("max_slope_pct", "steepest slope (%)", 1, ".1f"),
+                                     ("max_descent_pct", "steepest descent (%)", 1, ".1f"),
                                      ("clearance_margin_m", "clearance margin (m)", 1, ".3f"),
                                      ("rut_depth_m", "rut behind the machine (m)", 1, ".3f")):
             t.add_row(label, _fmt(d[key], scale, f))

@@ -24,6 +24,9 @@ from ..traction.driven import _solve_at_slip, buried, prepare
 from ..traction.ground import ground_parameters
 from .machine import Machine
 from .results import AxleResult
+from .undercarriage import BellyDrag, belly_drag
+
+F_SF = Cp.Ch.FIELDS.index("final_length")  # fields column of the snow s_sf left under the wheel
 
 ROOT_FTOL = 0.1       # a driven wheel's F_z to this share of rtol W (the sinkage to ~1e-7 relative)
 
@@ -112,6 +115,7 @@ class _Chain:
         self._towed: dict = {}
         self._runs: dict = {}
         self._nets: dict = {}
+        self._bellies: dict = {}
         self._arrays = None
 
     # --- compiled: the net pull at a slip ---
@@ -181,9 +185,36 @@ class _Chain:
             for k in range(done):
                 if self._slip_free[k]:
                     self._fixed[k] = True
-            v = float(pull) - self.grade_force - self.drawbar_load
+            b = self._belly_at(slip, (self.depth - self._fields[:done, F_SF]).tolist())
+            v = float(pull) - self.grade_force - self.drawbar_load - b.drag
         self._nets[slip] = v
         return v
+
+    def belly(self, wheel_depths) -> BellyDrag:
+        """The belly in the snow between the ruts for the wheels' depths below the original snow surface (the
+        deepest sets the belly's height; machines.undercarriage)."""
+        depths = [d for d in wheel_depths if math.isfinite(d)]
+        width, length = self.m.belly
+        snow = self.pack.snows[0] if self.pack is not None else self.snow
+        return belly_drag(snow=snow, depth=self.depth,
+                          snow_above_belly=(max(depths) - self.m.ground_clearance) if depths else 0.0,
+                          width=width, length=length, weight=self.m.weight * math.cos(math.atan(self.grade)))
+
+    def belly_at(self, slip: float) -> BellyDrag:
+        """The belly at ``slip`` (as ``net`` used it)."""
+        return self._bellies[slip] if slip in self._bellies else self.belly_of(self.run(slip))
+
+    def belly_of(self, rs) -> BellyDrag:
+        """The belly for the axles ``rs`` (one slip)."""
+        return self.belly([r.wheel_depth for r in rs])
+
+    def _belly_at(self, slip: float, wheel_depths) -> BellyDrag:
+        """The belly at ``slip`` for these wheel depths, kept; _Stuck where the machine is high-centred."""
+        b = self.belly(wheel_depths)
+        self._bellies[slip] = b
+        if b.high_centred:
+            raise _Stuck(high_centred(b, self.m.weight * math.cos(math.atan(self.grade))))
+        return b
 
     def _jump_error(self, k: int, slip: float) -> EquilibriumError:
         """The error of driven axle k whose F_z jumps across W (as traction.driven words it, axle named)."""
@@ -201,7 +232,8 @@ class _Chain:
         rs = self.run(slip)
         if rs[-1].regime == "immobilized":
             raise _Stuck(rs[-1].reason)
-        return sum(r.drawbar_pull for r in rs) - self.grade_force - self.drawbar_load
+        b = self._belly_at(slip, [r.wheel_depth for r in rs])
+        return sum(r.drawbar_pull for r in rs) - self.grade_force - self.drawbar_load - b.drag
 
     # --- axle by axle ---
     def _pass(self, k: int, st: SnowState, slip: float | None = None):
@@ -257,7 +289,8 @@ class _Chain:
             if d.regime == "immobilized":
                 return self._stuck(k, st, slip, d.reason)
             return self._result(k, st, d.regime, d.slip, d.sinkage, d.final_length, d.next_depth, d.drawbar_pull,
-                                d.motion_resistance, d.axle_torque, d.tractive_efficiency, d.next_state())
+                                d.motion_resistance, d.axle_torque, d.tractive_efficiency, d.next_state(),
+                                d.traction_bound)
         key = (k, st.depth, st.carried_compression, st.pass_number)
         if key not in self._towed:
             self.count.solves += 1
@@ -278,13 +311,13 @@ class _Chain:
                                                     p.next_state())
         return self._towed[key]
 
-    def _result(self, k, st, regime, slip, z, s_sf, s_sn, fy, mr, torque, te, nxt) -> AxleResult:
+    def _result(self, k, st, regime, slip, z, s_sf, s_sn, fy, mr, torque, te, nxt, bound="none") -> AxleResult:
         a = self.m.axles[k]
         return AxleResult(axle=k + 1, tyre=self.tyres[k].name, driven=a.driven, wheels=a.wheels, track=a.track,
                           pass_number=st.pass_number, wheel_load=self.loads[k], regime=regime, reason="",
                           depth=st.depth, sinkage=z, wheel_depth=self.depth - s_sf, rut_depth=self.depth - s_sn,
                           drawbar_pull=a.wheels * fy, motion_resistance=a.wheels * mr, torque=torque,
-                          tractive_efficiency=te, slip=slip, next_state=nxt)
+                          tractive_efficiency=te, slip=slip, next_state=nxt, traction_bound=bound)
 
     def _stuck(self, k, st, slip, reason) -> AxleResult:
         a = self.m.axles[k]
@@ -306,6 +339,13 @@ class _Chain:
             out = {k: SnowState(depth=s.depth, carried_compression=s.carried_compression, pass_number=s.pass_number,
                                 layers=laws.state(s.depth, s.carried_compression)) for k, s in out.items()}
         return out
+
+
+def high_centred(b: BellyDrag, weight: float) -> str:
+    """The reason of a high-centred machine."""
+    carried = "all" if not math.isfinite(b.support) else f"{b.support:,.0f} N".replace(",", " ")
+    return (f"belly: high-centred: {b.snow_above_belly:.3g} m of snow stands above the belly and carries {carried} "
+            f"of the machine's {weight:,.0f} N".replace(",", " ") + " (machines.undercarriage)")
 
 
 def _message(exc: EquilibriumError) -> str:

@@ -15,14 +15,14 @@ from ..errors import EquilibriumDiagnostics, EquilibriumError, InputError
 from ..materials.catalogue import resolve_snow
 from ..passes.layers import resolve_snowpack
 from ..passes.run import SnowState, SolverOptions
-from ..traction.ground import FROZEN_SOIL
+from ..traction.bound import DRAWBAR_COEFFICIENT_MAX
 from ..tyre.tyre import resolve_tyre
 from ..units import to_si
-from .chain import _Chain, _Count, _Guesses
-from .limits import GRADE_TOL, _max_grade, _Steepest
-from .machine import Machine, parse_grade, resolve_machine
+from .chain import _Chain, _Count, _Guesses, high_centred
+from .limits import GRADE_TOL, _max_descent, _max_grade, _Steepest
+from .machine import BELLY_WIDTH_DEFAULT, Machine, parse_grade, resolve_machine
 from .results import DriveResult
-from .walk import _walk, _Walk
+from .walk import SKID_SLIPS, _walk, _Walk
 
 MAX_MACHINE_PASSES = 100
 
@@ -107,7 +107,12 @@ def _with(r: DriveResult, **changes) -> DriveResult:
 
 def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float, options: SolverOptions,
                 drawbar_load: float, start: dict, count: _Count, steepest: bool = True) -> DriveResult:
-    """One pass of the machine from the ruts ``start``: the verdict, the margins and the ruts it leaves."""
+    """One pass of the machine from the ruts ``start``: the verdict, the margins and the ruts it leaves.
+
+    With ``steepest`` the limits come from level ground, the same for every given slope (docs/machines.md,
+    "The verdict"): the steepest slope is the first slope above level at which the machine stops, and a slope
+    beyond it is no-go; the steepest descent is the first downhill slope at which the braked wheels no longer
+    hold it, and a descent beyond it is no-go ("slides")."""
     guesses = _Guesses(len(m.axles))
     tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
 
@@ -121,94 +126,133 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
     if not any(a.driven for a in m.axles):
         return _towed_only(m, ch, base)
     w = _walk(ch)
+    if w.stuck:
+        rs = ch.run(w.stuck_slip)
+        b = ch.belly_of(rs) if rs[-1].regime != "immobilized" else None
+        reason = w.stuck if w.stuck.startswith("belly:") else f"{w.stuck}, before the driven wheels pull enough"
+        return DriveResult(**base, verdict="no-go", reason=reason, slip=math.nan, motion_resistance=math.nan,
+                           spare_drawbar_pull=w.spare if math.isfinite(w.spare) else math.nan, max_slope=math.nan,
+                           clearance_margin=_clearance(m, rs) if b is not None else math.nan, axles=rs,
+                           undercarriage_drag=b.drag if b is not None else math.nan)
+    if not math.isfinite(w.slip) and not w.slides and not math.isfinite(w.spare):
+        raise EquilibriumError("not_converged", f"no slip tried ({len(w.failed)} from {w.failed[0]:g} to "
+                               f"{w.failed[-1]:g}) gave the machine a converged answer; the last: {w.last_error}",
+                               EquilibriumDiagnostics(kind="not_converged"))
+    st = _Steepest(grade=math.nan)
+    descent = math.nan
+    if steepest:
+        level = w if grade == 0.0 else _walk(chain_at(0.0), operating=False)
+        st = _max_grade(chain_at, m, drawbar_load, 0.0, level)
+        descent = _max_descent(chain_at, m)
+    limits = dict(max_slope=st.grade, max_slope_at_jump=st.jump is not None, max_descent=descent)
+    if w.slides or (grade < 0.0 and -grade > descent):
+        at = w.spare_slip if math.isfinite(w.spare_slip) else SKID_SLIPS[-1]
+        rs = _run_or_empty(ch, at)
+        why = w.slides or (f"no braking balance: the machine slides: the descent ({-100.0 * grade:.3g} %) is "
+                           f"steeper than the {100.0 * descent:.3g} % the braked wheels hold")
+        return DriveResult(**base, verdict="no-go", reason=why, slip=math.nan,
+                           motion_resistance=_total_mr(rs) if rs else math.nan, spare_drawbar_pull=math.nan, clearance_margin=_clearance(m, rs) if rs else math.nan,
+                           axles=rs, notes=_notes(ch, w, st, descent), **limits)
     if not math.isfinite(w.slip):
-        if w.stuck:
-            rs = ch.run(w.stuck_slip)
-            return DriveResult(**base, verdict="no-go", reason=f"{w.stuck}, before the driven wheels pull enough",
-                               slip=math.nan, motion_resistance=math.nan,
-                               spare_drawbar_pull=w.spare if math.isfinite(w.spare) else math.nan, max_grade=math.nan,
-                               clearance_margin=math.nan, axles=rs)
-        if not math.isfinite(w.spare):
-            raise EquilibriumError("not_converged", f"no slip tried ({len(w.failed)} from {w.failed[0]:g} to "
-                                   f"{w.failed[-1]:g}) gave the machine a converged answer; the last: {w.last_error}",
-                                   EquilibriumDiagnostics(kind="not_converged"))
         rs = ch.run(w.spare_slip)
-        st = _max_grade(chain_at, m, drawbar_load, grade, w) if steepest else _Steepest(grade=math.nan)
-        return DriveResult(**base, verdict="no-go",
-                           reason=(f"no slip balances: at best (slip {w.spare_slip:.3g}) all wheels together pull "
-                                   f"{_n(w.spare + ch.grade_force + ch.drawbar_load)}, {_n(-w.spare)} short of the "
-                                   f"{_n(ch.grade_force + ch.drawbar_load)} of grade and drawbar load"),
-                           slip=math.nan, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare,
-                           max_grade=st.grade, max_grade_at_jump=st.jump is not None,
-                           clearance_margin=_clearance(m, rs), axles=rs, notes=_notes(ch, w, st))
+        b = ch.belly_at(w.spare_slip)
+        need = ch.grade_force + ch.drawbar_load
+        if b.drag > 0.0 and w.spare + b.drag >= 0.0:
+            reason = (f"belly: the undercarriage drag ({_n(b.drag)}, {b.snow_above_belly:.3g} m of snow above the "
+                      f"belly) exceeds the {_n(w.spare + b.drag)} the wheels have to spare at best (slip "
+                      f"{w.spare_slip:.3g})")
+        else:
+            reason = (f"no slip balances: at best (slip {w.spare_slip:.3g}) all wheels together pull "
+                      f"{_n(w.spare + need + b.drag)}, {_n(-w.spare)} short of the {_n(need + b.drag)} of grade, "
+                      f"drawbar load and undercarriage drag")
+        return DriveResult(**base, verdict="no-go", reason=reason, slip=math.nan,
+                           motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
+                           clearance_margin=_clearance(m, rs), axles=rs, notes=_notes(ch, w, st, descent),
+                           undercarriage_drag=b.drag, **limits)
     rs = ch.run(w.slip)
     margin = _clearance(m, rs)
-    if margin < 0.0:
-        deepest = max(rs, key=lambda r: r.wheel_depth)
+    b = ch.belly_at(w.slip)
+    belly = (f"; the belly ploughs {b.snow_above_belly:.3g} m of snow with {_n(b.drag)} of undercarriage drag"
+             if b.drag > 0.0 else f" and {margin:.3g} m of ground clearance")
+    if steepest and grade > 0.0 and grade > st.grade:
+        base["track_states"] = dict(start)
         return DriveResult(**base, verdict="no-go",
-                           reason=(f"the belly ploughs: axle {deepest.axle}'s wheels run {deepest.wheel_depth:.3g} m "
-                                   f"below the snow surface, deeper than the ground clearance "
-                                   f"{m.ground_clearance:.3g} m"),
-                           slip=w.slip, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare,
-                           max_grade=math.nan, clearance_margin=margin, axles=rs)
-    st = _max_grade(chain_at, m, drawbar_load, grade, w) if steepest else _Steepest(grade=math.nan)
+                           reason=(f"stops on the way up: the steepest slope it climbs from level ground is "
+                                   f"{100.0 * st.grade:.3g} %, below this slope ({100.0 * grade:.3g} %; here alone "
+                                   f"it would run at slip {w.slip:.3g})"),
+                           slip=math.nan, motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
+                           clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent), undercarriage_drag=b.drag,
+                           **limits)
     base["track_states"] = ch.track_states(rs)
     return DriveResult(**base, verdict="go",
-                       reason=(f"runs at slip {w.slip:.3g} with {_n(w.spare)} of drawbar pull to spare and "
-                               f"{margin:.3g} m of ground clearance"),
-                       slip=w.slip, motion_resistance=_total_mr(rs), spare_drawbar_pull=w.spare,
-                       max_grade=st.grade, max_grade_at_jump=st.jump is not None, clearance_margin=margin, axles=rs,
-                       notes=_notes(ch, w, st))
+                       reason=f"runs at slip {w.slip:.3g} with {_n(w.spare)} of drawbar pull to spare" + belly,
+                       slip=w.slip, motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
+                       clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent), undercarriage_drag=b.drag,
+                       **limits)
 
 
-def _notes(ch: _Chain, w: _Walk, st: _Steepest) -> tuple[str, ...]:
-    """Where the margins rest on readings no measurement checks (docs/machines.md): a driven axle pulling more
-    than its load at the slip of the largest pull (the ground's assumed traction in the ground regime; the
-    snow's shear strength at zero normal pressure on snow), a steepest slope at a jump or the search limit."""
+def _run_or_empty(ch: _Chain, slip: float) -> tuple:
+    """The axles at ``slip``, or () where a pass there has no converged answer."""
+    try:
+        return ch.run(slip)
+    except EquilibriumError:
+        return ()
+
+
+def _notes(ch: _Chain, w: _Walk, st: _Steepest, descent: float = math.nan) -> tuple[str, ...]:
+    """Where the margins rest on readings no measurement checks (docs/machines.md): a driven axle at a traction
+    bound at the slip of the largest pull (traction.bound), the belly's assumed width, a steepest slope at a jump
+    or the search limit."""
     notes = []
     if math.isfinite(w.spare_slip):
-        for r in ch.run(w.spare_slip):
-            if r.driven and r.drawbar_pull > r.wheels * r.wheel_load:
-                head = (f"axle {r.axle} pulls {r.drawbar_pull / (r.wheels * r.wheel_load):.2f} times its load at "
-                        f"slip {w.spare_slip:.3g} (pass {r.pass_number}, {r.regime} regime): ")
-                if r.regime == "ground":
-                    notes.append(head + "the ground under the snow gives at most 0.88 of the load it carries as "
-                                 f"traction (Brixius 1987, with the assumed cone index {FROZEN_SOIL.cone_index / 1e6:g}"
-                                 " MPa of frozen ground, bounded by the compacted snow's Table 10 strength on the "
-                                 "footprint, docs/traction.md D4), the rest is the snow's shear strength "
-                                 "at zero normal pressure (Table 10, D1); no measured pull backs either")
-                else:
-                    notes.append(head + "the traction limit is the snow's shear strength (Table 10), whose "
-                                 "strength at zero normal pressure (large in the wet snows M5, M6) lets the "
-                                 "tread pull more than the load; no measured pull backs it (docs/traction.md D1)")
+        try:
+            rs = ch.run(w.spare_slip)
+        except EquilibriumError:
+            rs = ()
+        bound = [r for r in rs if r.driven and r.traction_bound != "none"]
+        if bound:
+            notes.append("at the slip of the largest pull (" + f"{w.spare_slip:.3g}) axle"
+                         + ("s " if len(bound) > 1 else " ") + ", ".join(str(r.axle) for r in bound)
+                         + " pull at a traction bound (" + ", ".join(sorted({r.traction_bound for r in bound}))
+                         + f"; drawbar-pull coefficient at most tan 32 deg = {DRAWBAR_COEFFICIENT_MAX:.3f}, Diamond & "
+                         "Bader 1955, docs/traction.md D5): the spare pull there is the bound's, an upper limit "
+                         "no measured wheel pull backs")
+    if ch.m.belly_width is None:
+        notes.append(f"the machine file gives no belly_width: {BELLY_WIDTH_DEFAULT:g} m is assumed for the "
+                     "undercarriage drag")
     if st.jump is not None:
         notes.append(f"the spare pull jumps across zero at the steepest slope ({100.0 * st.grade:.2f} %: from "
                      f"{_n(st.jump[0])} to {_n(st.jump[1])} within {100.0 * GRADE_TOL:g} % of grade): the "
                      "steepest slope is that jump, not a smooth balance (docs/machines.md)")
     if abs(st.grade) == 1.0:
         notes.append("the steepest slope is the search limit (100 %), not a found balance")
+    if descent == 1.0:
+        notes.append("the steepest descent is the search limit (100 %): the braked wheels hold the machine on every "
+                     "descent searched")
     return tuple(notes)
 
 
 def _towed_only(m: Machine, ch: _Chain, base: dict) -> DriveResult:
     """A machine without a driven axle (a trailer, the dissertation's towed test axle): it moves when towed; the
-    tow force it needs is its motion resistance plus the grade and drawbar loads."""
+    tow force it needs is its motion resistance, the belly's drag and the grade and drawbar loads."""
     rs = ch.run(0.0)
     if rs[-1].regime == "immobilized":
         return DriveResult(**base, verdict="no-go", reason=rs[-1].reason, slip=math.nan, motion_resistance=math.nan,
-                           spare_drawbar_pull=math.nan, max_grade=math.nan, clearance_margin=math.nan, axles=rs)
-    mr = _total_mr(rs)
+                           spare_drawbar_pull=math.nan, max_slope=math.nan, clearance_margin=math.nan, axles=rs)
+    b = ch.belly_of(rs)
+    mr = _total_mr(rs) + b.drag
     margin = _clearance(m, rs)
     need = mr + ch.grade_force + ch.drawbar_load
-    if margin < 0.0:
-        deepest = max(r.wheel_depth for r in rs)
-        verdict, reason = "no-go", (f"the belly ploughs: the wheels run {deepest:.3g} m below the snow surface"
-                                    f", deeper than the ground clearance {m.ground_clearance:.3g} m")
+    if b.high_centred:
+        verdict, reason = "no-go", high_centred(b, m.weight * math.cos(math.atan(ch.grade)))
     else:
         verdict, reason = "go", f"no driven axle: it moves when towed with {_n(need)}"
+        if b.drag > 0.0:
+            reason += f" (of which {_n(b.drag)} undercarriage drag)"
         base["track_states"] = ch.track_states(rs)
     return DriveResult(**base, verdict=verdict, reason=reason, slip=math.nan, motion_resistance=mr,
-                       spare_drawbar_pull=-need, max_grade=math.nan, clearance_margin=margin, axles=rs)
+                       spare_drawbar_pull=-need, max_slope=math.nan, clearance_margin=margin, axles=rs,
+                       undercarriage_drag=b.drag)
 
 
 def _total_mr(rs) -> float:

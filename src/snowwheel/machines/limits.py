@@ -10,8 +10,10 @@ from dataclasses import dataclass
 
 from scipy.optimize import brentq
 
+from ..errors import EquilibriumError
+from .chain import _Stuck
 from .machine import Machine
-from .walk import _walk, _Walk
+from .walk import SKID_SLIPS, _walk, _Walk
 
 GRADE_TOL = 1e-4      # steepest grade (rise over run): bracketed to this
 GRADE_STEPS = 12      # secant steps on grade before bisection takes the bracket over
@@ -37,8 +39,9 @@ def _max_grade(chain_at, m: Machine, drawbar_load: float, grade: float, w0: _Wal
        and with the wheel loads, which scale with cos(slope); each step solves k cos(slope)^e - m g sin(slope)
        - F_drawbar = 0 through the last two spare pulls, kept GRADE_TOL / 4 inside a bracket once there is
        one, until the bracket is GRADE_TOL wide (bisection after GRADE_STEPS steps).
-    2. The first sign change: the sign of the spare pull is checked at least every GRADE_SCAN in grade between
-       the given grade and that bracket; where it changes earlier, that interval is bisected to GRADE_TOL.
+    2. The first sign change: the sign of the spare pull is checked at the multiples of GRADE_SCAN (one grid
+       for every query, so that answers from different given grades agree) between the given grade and that
+       bracket; where it changes earlier, that interval is bisected to GRADE_TOL.
     3. A jump: where the spare pulls at the bracket's ends differ by more than JUMP_SHARE of the weight (a
        smooth one changes by about GRADE_TOL m g across it), the spare pull jumps across zero there; the
        answer is the bracket's end on the given grade's side (the steepest grade found climbable).
@@ -77,10 +80,8 @@ def _max_grade(chain_at, m: Machine, drawbar_load: float, grade: float, w0: _Wal
     a, b = _secant_bracket(spare, weight, drawbar_load, grade, w0.spare, side, end)
     # the first sign change between the given grade and the bracket (or the search limit)
     near = a if b is not None else end
-    n = math.ceil(abs(near - grade) / GRADE_SCAN - 1e-9)
     prev = grade
-    for j in range(1, n):
-        g = grade + j * (near - grade) / n
+    for g in grid_between(grade, near):
         if not holds(g):
             a, b = bisect_to(prev, g)
             break
@@ -91,6 +92,46 @@ def _max_grade(chain_at, m: Machine, drawbar_load: float, grade: float, w0: _Wal
     if abs(sa - sb) > JUMP_SHARE * weight:
         return _Steepest(grade=a, jump=(sa, sb))
     return _Steepest(grade=_secant((a, sa), (b, sb)) if (sa >= 0.0) != (sb >= 0.0) else a)
+
+
+def grid_between(g0: float, g1: float) -> list[float]:
+    """The multiples of GRADE_SCAN strictly between g0 and g1, from g0 towards g1."""
+    k0 = g0 / GRADE_SCAN
+    if g1 > g0:
+        ks = range(math.floor(k0 + 1e-9) + 1, math.ceil(g1 / GRADE_SCAN - 1e-9))
+    else:
+        ks = range(math.ceil(k0 - 1e-9) - 1, math.floor(g1 / GRADE_SCAN + 1e-9), -1)
+    return [round(k * GRADE_SCAN, 12) for k in ks]
+
+
+def _max_descent(chain_at, m: Machine) -> float:
+    """The steepest descent the braked wheels hold, a positive grade: the first multiple of GRADE_SCAN below level
+    at which ``held`` fails, bisected to GRADE_TOL against the grade above it; 1 where every descent to -100 %
+    is held (the search limit). ``held(g)``: at the strongest braking slip of walk.SKID_SLIPS with an answer,
+    the net force is negative (the wheels hold the machine back; a machine whose wheels have no answer at any
+    braking slip does not slide: its walk says why it sticks)."""
+    def held(g: float) -> bool:
+        ch = chain_at(g)
+        for s in reversed(SKID_SLIPS):
+            try:
+                return ch.net(s) < 0.0
+            except (_Stuck, EquilibriumError):
+                continue
+        return True
+
+    prev = 0.0
+    for g in grid_between(0.0, -1.0) + [-1.0]:
+        if not held(g):
+            lo, hi = prev, g
+            while abs(hi - lo) > GRADE_TOL:
+                mid = 0.5 * (lo + hi)
+                if held(mid):
+                    lo = mid
+                else:
+                    hi = mid
+            return -lo
+        prev = g
+    return 1.0
 
 
 def _secant_bracket(spare, weight: float, drawbar_load: float, grade: float, s0: float, side: bool,

@@ -56,6 +56,9 @@ class AxleResult:
     """Wheel slip, - (the driveline's for a driven axle, the towed equilibrium's otherwise)."""
     next_state: SnowState | None
     """The rut this axle leaves; None where immobilized."""
+    traction_bound: str = "none"
+    """The traction bound acting on a driven axle (traction.bound): 'none', 'mohr-coulomb' or
+    'drawbar-coefficient'."""
 
     def to_json(self) -> dict:
         d = {"axle": self.axle, "tyre": self.tyre, "driven": self.driven, "wheels": self.wheels, "track": self.track,
@@ -63,7 +66,7 @@ class AxleResult:
              "depth_m": self.depth, "sinkage_m": self.sinkage, "wheel_depth_m": self.wheel_depth,
              "rut_depth_m": self.rut_depth, "drawbar_pull_N": self.drawbar_pull,
              "motion_resistance_N": self.motion_resistance, "torque_Nm": self.torque,
-             "tractive_efficiency": self.tractive_efficiency, "slip": self.slip}
+             "tractive_efficiency": self.tractive_efficiency, "slip": self.slip, "traction_bound": self.traction_bound}
         return {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in d.items()}
 
 
@@ -95,11 +98,12 @@ class DriveResult:
     spare_drawbar_pull: float
     """The most the machine pulls beyond its resistances, at any slip it can reach, N (negative: short of
     balance by this much; for a machine without a driven axle, minus the tow force it needs)."""
-    max_grade: float
-    """Steepest slope climbable, rise over run, -: the first grade from the given one at which the spare drawbar
-    pull changes sign (upwards for a go, downwards for a no-go; docs/machines.md); +-1 at the search limit;
-    NaN where slope cannot help (immobilized, belly, no driven axle) or where it was not searched
-    (drive_passes' earlier passes)."""
+    max_slope: float
+    """Steepest slope climbable, rise over run, -: the first slope above level ground (on the 2 % grid of
+    limits.GRADE_SCAN, then bisected) at which the machine stops (docs/machines.md, "Steepest slope"); every
+    steeper slope is no-go. For a no-go on level ground, the largest grade below it at which the spare pull is
+    not negative (negative: only downhill). +-1 at the search limit; NaN where slope cannot help (immobilized,
+    high-centred, no driven axle) or where it was not searched (drive_passes' earlier passes)."""
     clearance_margin: float
     """Ground clearance minus the deepest wheel's depth below the original snow surface, m (negative: the belly
     ploughs)."""
@@ -119,9 +123,17 @@ class DriveResult:
     """Force-kernel evaluations of those solves, -."""
     snowpack: object = None
     """The layered snow cover driven on (snowpack.Snowpack), or None."""
-    max_grade_at_jump: bool = False
-    """The spare drawbar pull jumps across zero at ``max_grade`` (no smooth balance there; notes say by how
+    max_slope_at_jump: bool = False
+    """The spare drawbar pull jumps across zero at ``max_slope`` (no smooth balance there; notes say by how
     much)."""
+    max_descent: float = math.nan
+    """Steepest descent the braked wheels hold, as a positive grade (rise over run), -: the first downhill grade
+    from level (2 % grid, then bisected) at which the net downhill force is left unbalanced at the strongest
+    braking slip searched (walk.SKID_SLIPS[-1]); every steeper descent is no-go ("slides"); 1 at the search
+    limit; NaN where not searched."""
+    undercarriage_drag: float = 0.0
+    """The belly's drag in the snow between the ruts at the answer's slip, N (machines.undercarriage); included
+    in ``motion_resistance``."""
 
     @property
     def rut_depth(self) -> float:
@@ -140,9 +152,12 @@ class DriveResult:
                "drawbar_load_N": self.drawbar_load, "speed_m_s": self.speed, "verdict": self.verdict,
                "reason": self.reason, "slip": num(self.slip), "motion_resistance_N": num(self.motion_resistance),
                "grade_resistance_N": self.grade_resistance, "spare_drawbar_pull_N": num(self.spare_drawbar_pull),
-               "max_slope_pct": num(100.0 * self.max_grade),
-               "max_slope_at_search_limit": abs(self.max_grade) == 1.0,
-               "max_slope_at_jump": self.max_grade_at_jump,
+               "max_slope_pct": num(100.0 * self.max_slope),
+               "max_slope_at_search_limit": abs(self.max_slope) == 1.0,
+               "max_slope_at_jump": self.max_slope_at_jump,
+               "max_descent_pct": num(100.0 * self.max_descent),
+               "max_descent_at_search_limit": self.max_descent == 1.0,
+               "undercarriage_drag_N": num(self.undercarriage_drag),
                "clearance_margin_m": num(self.clearance_margin), "machine_pass": self.machine_pass,
                "rut_depth_m": num(self.rut_depth),
                "tracks": {k: {"depth_m": num(s.depth), "carried_compression_m": num(s.carried_compression),

@@ -34,6 +34,7 @@ class _Walk:
     stuck_slip: float = math.nan
     failed: tuple = ()              # slips without a converged answer
     last_error: str = ""            # the last of their errors
+    slides: str = ""                # no braking balance (downhill): why, where the skid search ended without one
 
 
 def _walk(ch: _Chain, operating: bool = True, sign_only: bool = False) -> _Walk:
@@ -66,7 +67,9 @@ def _walk(ch: _Chain, operating: bool = True, sign_only: bool = False) -> _Walk:
             if not operating:
                 w.slip = s  # (the spare pull is all a grade search needs)
             elif prev is None:
-                w.slip = _skid_root(ch, s, n)
+                w.slip, w.slides = _skid_root(ch, s, n)
+                if w.slides:
+                    break
             else:
                 w.slip = _root(ch, prev[0], s, prev[1], n)
         if n < 0.0:
@@ -124,16 +127,24 @@ def _root(ch: _Chain, lo: float, hi: float, f_lo: float, f_hi: float) -> float:
     return hi
 
 
-def _skid_root(ch: _Chain, s0: float, n0: float) -> float:
+def _skid_root(ch: _Chain, s0: float, n0: float) -> tuple[float, str]:
     """Where the machine balances already at the first drive slip (downhill): the slip below it, down
-    SKID_SLIPS, where net turns negative, refined; the last skid slip if none."""
+    SKID_SLIPS, where net turns negative, refined: (slip, ""). Where the search ends without a balance, at the
+    strongest braking slip SKID_SLIPS[-1] or at a slip without an answer, (NaN, why): no braking balance, the
+    machine slides (issue 26: never the last slip as if balanced)."""
     hi, f_hi = s0, n0
     for s in SKID_SLIPS[1:]:
         try:
             n = ch.net(s)
-        except (_Stuck, EquilibriumError):
-            return hi
+        except (_Stuck, EquilibriumError) as exc:
+            return math.nan, (f"no braking balance: at slip {hi:.3g} {_force(f_hi)} of downhill force is left "
+                              f"unbalanced and slip {s:.3g} has no answer ({exc})")
         if n < 0.0:
-            return _root(ch, s, hi, n, f_hi)
+            return _root(ch, s, hi, n, f_hi), ""
         hi, f_hi = s, n
-    return hi
+    return math.nan, (f"no braking balance: the machine slides: at slip {hi:.3g}, the strongest braking searched, "
+                      f"{_force(f_hi)} of downhill force is left unbalanced")
+
+
+def _force(f: float) -> str:
+    return f"{f:,.0f} N".replace(",", " ")

@@ -188,7 +188,7 @@ def machine_cell(machine, c: CellInput) -> dict:
         return {"verdict": "failed", "reason": f"failed: {exc}", **{k: math.nan for k in NUMBERS}}
     ruts = [a.rut_depth for a in r.axles if math.isfinite(a.rut_depth)]
     return {"verdict": r.verdict, "reason": r.reason, "spare_drawbar_pull_N": r.spare_drawbar_pull,
-            "max_slope_pct": 100.0 * r.max_grade, "motion_resistance_N": r.motion_resistance,
+            "max_slope_pct": 100.0 * r.max_slope, "motion_resistance_N": r.motion_resistance,
             "rut_depth_m": max(ruts) if ruts else math.nan, "clearance_margin_m": r.clearance_margin}
 
 

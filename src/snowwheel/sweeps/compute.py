@@ -26,7 +26,7 @@ when a case has no equilibrium."""
 SOLVERS = {"model": "snowwheel:solve_passes", "synthetic": "snowwheel.sweeps.synthetic:solve_passes"}
 MACHINE_SOLVERS = {"model": "snowwheel.machines:drive"}
 """A machine sweep's case solver: ``solver(machine, *, snow, depth, slope, drawbar_load[, speed])`` -> an object
-with the DriveResult fields (``verdict``, ``reason``, ``slip``, ``spare_drawbar_pull``, ``max_grade``,
+with the DriveResult fields (``verdict``, ``reason``, ``slip``, ``spare_drawbar_pull``, ``max_slope``,
 ``motion_resistance``, ``clearance_margin``, ``axles`` with ``regime`` and ``rut_depth``)."""
 
 
@@ -340,14 +340,14 @@ def _solve_machine_chunk(task: ChunkTask, fn: Callable[..., Any], out: dict[str,
             out["verdict"][idx] = VERDICT_CODE[res.verdict]
             out["reason_class"][idx] = REASON_CODE[cls]
             out["reason"][idx] = _text(str(res.reason))
-            grade = _num(res.max_grade)
+            grade = _num(res.max_slope)
             out["max_slope_at_search_limit"][idx] = -1 if not math.isfinite(grade) else int(abs(grade) == 1.0)
             for f in MACHINE_FIELDS:
                 if f.attr == "rut_depth":
                     ruts = [_num(a.rut_depth) for a in res.axles]
                     ruts = [r for r in ruts if math.isfinite(r)]
                     out[f.var][idx] = max(ruts) if ruts and cls != "immobilized" else math.nan
-                elif f.attr == "max_grade":
+                elif f.attr == "max_slope":
                     out[f.var][idx] = 100.0 * grade
                 else:
                     out[f.var][idx] = _num(getattr(res, f.attr))

@@ -104,7 +104,7 @@ MACHINE_FIELDS: tuple[Field, ...] = (
     Field(attr="spare_drawbar_pull", var="spare_drawbar_pull_N", units="N",
           description="drawbar pull to spare beyond the motion, grade and drawbar resistances (negative: short of"
                       " balance by this much; a machine without a driven axle: minus the tow force it needs)"),
-    Field(attr="max_grade", var="max_slope_pct", units="percent",
+    Field(attr="max_slope", var="max_slope_pct", units="percent",
           description="steepest slope the machine climbs (spare drawbar pull zero), 100 x rise over run"),
     Field(attr="slip", var="slip", units="1", description="the driveline's slip where the forces balance"),
     Field(attr="motion_resistance", var="motion_resistance_N", units="N",
