@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 from scipy.integrate import quad
 
+from snowwheel.errors import InputError
 from snowwheel.machines import drive, resolve_machine
 from snowwheel.machines.undercarriage import belly_drag
 from snowwheel.materials.catalogue import resolve_snow
@@ -120,3 +121,28 @@ def test_a_belly_carried_by_the_snow_is_high_centred(tmp_path):
     snow = estimate_snow(density=160.0, wetness="dry", grain_type="RG", warn=False)
     r = drive(str(p), snow=snow, depth=0.33)
     assert r.verdict == "no-go" and r.reason.startswith("belly: high-centred")
+
+
+def test_speed_and_energy_from_engine_power(tmp_path):
+    # a made-up engine on the rig (no built-in machine file gives one): 10 kW, driveline 0.8, 250 g/kWh
+    src = (DATA / "rig-4x4.toml").read_text()
+    p = tmp_path / "powered.toml"
+    p.write_text(src.replace('speed = "0.42 m/s"', 'speed = "0.42 m/s"\nengine_power = "10 kW"\n'
+                             'driveline_efficiency = 0.8\nfuel_consumption = 250.0'))
+    r = drive(str(p), snow="M1", depth=0.15)
+    assert r.verdict == "go"
+    # independent of the code: the axles' power per unit speed from their torques and Eq. 3's advance
+    force = sum(a.wheels * max(a.torque, 0.0) / (_r0(a) * (1.0 - a.slip)) for a in r.axles if a.driven)
+    assert r.max_speed == pytest.approx(0.8 * 10e3 / force, rel=1e-9)
+    assert r.energy_per_km == pytest.approx(1000.0 * force / 0.8, rel=1e-9)
+    assert r.fuel_per_km == pytest.approx(r.energy_per_km / 3.6e6 * 0.250, rel=1e-9)   # kWh x kg/kWh
+    assert r.to_dict()["energy_per_km_MJ"] == pytest.approx(r.energy_per_km / 1e6)
+    bad = tmp_path / "half.toml"
+    bad.write_text(src.replace('speed = "0.42 m/s"', 'speed = "0.42 m/s"\nengine_power = "10 kW"'))
+    with pytest.raises(InputError, match="engine_power"):
+        resolve_machine(str(bad))
+
+
+def _r0(a):
+    from snowwheel.tyre.tyre import resolve_tyre
+    return resolve_tyre(a.tyre).rolling_radius

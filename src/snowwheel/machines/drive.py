@@ -15,6 +15,7 @@ from ..errors import EquilibriumDiagnostics, EquilibriumError, InputError
 from ..materials.catalogue import resolve_snow
 from ..passes.layers import resolve_snowpack
 from ..passes.run import SnowState, SolverOptions
+from ..kinematics.cycloid import advance_per_radian
 from ..traction.bound import DRAWBAR_COEFFICIENT_MAX
 from ..tyre.tyre import resolve_tyre
 from ..units import to_si
@@ -184,11 +185,29 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
                            clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent), undercarriage_drag=b.drag,
                            **limits)
     base["track_states"] = ch.track_states(rs)
+    base.update(speed_from_power(m, rs, tyres))
     return DriveResult(**base, verdict="go",
                        reason=f"runs at slip {w.slip:.3g} with {_n(w.spare)} of drawbar pull to spare" + belly,
                        slip=w.slip, motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
                        clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent), undercarriage_drag=b.drag,
                        **limits)
+
+
+def speed_from_power(m: Machine, rs, tyres) -> dict:
+    """NRMM's speed made good for one cell, from the machine file's engine power P and driveline efficiency eta:
+    the axles take sum_k wheels_k M_k omega_k = v sum_k wheels_k M_k / (r_0,k (1 - i)) (Eq. 3's advance per
+    radian), so the power-limited speed is v_max = eta P / sum_k wheels_k M_k / (r_0,k (1 - i)) and the engine's
+    energy per km 1000 m sum_k (...) / eta (the forces at the machine's speed: the flow resistance's speed
+    dependence, Eq. 79, is not iterated); fuel per km at the file's specific consumption. {} without power."""
+    if m.engine_power is None or m.driveline_efficiency is None:
+        return {}
+    force = sum(r.wheels * max(r.torque, 0.0) / advance_per_radian(t.rolling_radius, r.slip)
+                for r, t in zip(rs, tyres) if r.driven)
+    if not force > 0.0:
+        return {"max_speed": math.inf, "energy_per_km": 0.0, "fuel_per_km": 0.0 if m.fuel_consumption else math.nan}
+    energy = 1000.0 * force / m.driveline_efficiency
+    return {"max_speed": m.driveline_efficiency * m.engine_power / force, "energy_per_km": energy,
+            "fuel_per_km": energy * m.fuel_consumption if m.fuel_consumption is not None else math.nan}
 
 
 def _run_or_empty(ch: _Chain, slip: float) -> tuple:

@@ -15,8 +15,8 @@ from ..units import to_si
 G = 9.80665  # standard gravity, m/s2
 _MASS = {"kg": 1.0, "t": 1000.0, "Mg": 1000.0}
 _NUM_UNIT = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z%]*)\s*$")
-MACHINE_FIELDS = ("name", "description", "mass", "ground_clearance", "speed", "belly_width", "belly_length", "axle",
-                  "sources")
+MACHINE_FIELDS = ("name", "description", "mass", "ground_clearance", "speed", "belly_width", "belly_length",
+                  "engine_power", "driveline_efficiency", "fuel_consumption", "axle", "sources")
 BELLY_WIDTH_DEFAULT = 1.0  # m, where a machine file gives none (a drive's notes say so)
 AXLE_FIELDS = ("position", "tyre", "inflation", "load_share", "driven", "wheels", "track")
 MAX_AXLES = 12
@@ -61,6 +61,12 @@ class Machine:
     """Width of the belly between the ruts, m (machines.undercarriage); None: BELLY_WIDTH_DEFAULT, said in notes."""
     belly_length: float | None = None
     """Length of the belly, m; None: the wheelbase (first to last axle), at least the belly width."""
+    engine_power: float | None = None
+    """Engine power available for traction, W (speed from power; None: not given, no power limit)."""
+    driveline_efficiency: float | None = None
+    """Share of the engine power reaching the axles, - (None: not given)."""
+    fuel_consumption: float | None = None
+    """Specific fuel consumption of the engine, kg/J (the file gives g/kWh; None: not given)."""
     sources: dict = field(default_factory=dict, compare=False)
     """Where each value comes from: field -> citation ('axle.2.load_share' for axle fields)."""
 
@@ -94,6 +100,7 @@ class Machine:
         return {"name": self.name, "description": self.description, "mass_kg": self.mass,
                 "ground_clearance_m": self.ground_clearance, "speed_m_s": self.speed,
                 "belly_width_m": self.belly[0], "belly_length_m": self.belly[1],
+                "engine_power_W": self.engine_power, "driveline_efficiency": self.driveline_efficiency,
                 "axles": [{"axle": k + 1, "position_m": a.position, "tyre": a.tyre,
                            "inflation_Pa": a.inflation, "load_share": a.load_share, "driven": a.driven,
                            "wheels": a.wheels, "track": a.track} for k, a in enumerate(self.axles)],
@@ -130,6 +137,19 @@ class Machine:
             if key in d:
                 belly[key] = _quantity(d, key, lambda v, f, s: to_si(v, "length", f, s), 0.0, 20.0, "m", source,
                                        lo_open=True)
+        power = {}
+        if "engine_power" in d:
+            power["engine_power"] = _quantity(d, "engine_power", _power, 0.0, 5e6, "W", source, lo_open=True)
+        for key, lo, hi, unit in (("driveline_efficiency", 0.0, 1.0, "- (a share)"),
+                                  ("fuel_consumption", 0.0, 1000.0, "g/kWh")):
+            if key in d:
+                v = d[key]
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo < v <= hi:
+                    raise InputError(key, v, f"a number in ({lo:g}, {hi:g}] {unit}", source)
+                power[key] = float(v) if key == "driveline_efficiency" else float(v) * 1e-3 / 3.6e6
+        if ("engine_power" in power) != ("driveline_efficiency" in power):
+            raise InputError("engine_power", d.get("engine_power"), "given together with driveline_efficiency "
+                             "(both, or neither)", source)
         raw = d.get("axle")
         if not isinstance(raw, list) or not raw or not all(isinstance(a, dict) for a in raw):
             raise InputError("axle", raw, "one or more [[axle]] tables, front to rear", source)
@@ -151,7 +171,7 @@ class Machine:
         if not isinstance(description, str):
             raise InputError("description", description, "a string", source)
         return cls(name=name.strip(), mass=mass, ground_clearance=clearance, speed=speed, axles=axles,
-                   description=description, sources=dict(sources), **belly)
+                   description=description, sources=dict(sources), **belly, **power)
 
 
 def _quantity(d, key, convert, lo, hi, unit, source, lo_open=False, prefix=""):
@@ -161,6 +181,18 @@ def _quantity(d, key, convert, lo, hi, unit, source, lo_open=False, prefix=""):
     if not math.isfinite(v) or v < lo or v > hi or (lo_open and v == lo):
         raise InputError(prefix + key, d[key], f"{'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}", source)
     return v
+
+
+def _power(value, field_name, source):
+    """A power: a number (W) or a string with W, kW or MW, W."""
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    if isinstance(value, str):
+        m = _NUM_UNIT.match(value)
+        units = {"W": 1.0, "kW": 1e3, "MW": 1e6}
+        if m and (m.group(2) or "W") in units:
+            return float(m.group(1)) * units[m.group(2) or "W"]
+    raise InputError(field_name, value, "a number (W) or a quantity with a unit in W, kW, MW", source)
 
 
 def _mass(value, field_name, source):

@@ -134,6 +134,15 @@ class DriveResult:
     undercarriage_drag: float = 0.0
     """The belly's drag in the snow between the ruts at the answer's slip, N (machines.undercarriage); included
     in ``motion_resistance``."""
+    max_speed: float = math.nan
+    """Power-limited speed at the slope, m/s: eta P / sum(wheels M / (r_0 (1 - i))) over the driven axles at the
+    operating slip (the forces at the machine's speed); infinite (JSON null) where the axles need no torque
+    (downhill); NaN where it does not go or the file gives no engine power (drive.speed_from_power)."""
+    energy_per_km: float = math.nan
+    """Engine energy per km at the operating slip, J (sum(wheels M / (r_0 (1 - i))) 1000 m / eta); NaN where
+    no engine power is given or it does not go."""
+    fuel_per_km: float = math.nan
+    """Fuel per km at the file's specific fuel consumption, kg; NaN where not given."""
 
     @property
     def rut_depth(self) -> float:
@@ -158,6 +167,8 @@ class DriveResult:
                "max_descent_pct": num(100.0 * self.max_descent),
                "max_descent_at_search_limit": self.max_descent == 1.0,
                "undercarriage_drag_N": num(self.undercarriage_drag),
+               "max_speed_m_s": num(self.max_speed), "energy_per_km_MJ": num(self.energy_per_km / 1e6),
+               "fuel_per_km_kg": num(self.fuel_per_km),
                "clearance_margin_m": num(self.clearance_margin), "machine_pass": self.machine_pass,
                "rut_depth_m": num(self.rut_depth),
                "tracks": {k: {"depth_m": num(s.depth), "carried_compression_m": num(s.carried_compression),
