@@ -26,8 +26,8 @@ GRID = """
     slope = ["0%", "90%"]
     """
 # the reason's wording (machines.drive's text) against the class the sweep derives from the result's structure
-WORDING = {"go": "runs at slip", "immobilized": "axle 1 ", "belly_ploughs": "the belly ploughs",
-           "no_slip_balances": "no slip balances"}
+WORDING = {"go": "runs at slip", "immobilized": "axle 1 ", "belly_ploughs": "belly:",
+           "no_slip_balances": ("no slip balances", "stops on the way up", "no braking balance")}
 
 
 def _cases(ds):
@@ -69,7 +69,9 @@ def test_each_case_is_drive(grid):
             assert math.isnan(rut)
         else:
             assert rut == pytest.approx(max(ruts), rel=1e-12) and 0.0 < rut <= depth
-    assert seen == {"go", "immobilized", "belly_ploughs", "no_slip_balances"}
+    # the light-4x4 in 0.30 m of M1 was "the belly ploughs"; with the undercarriage drag in the force balance it
+    # goes, ploughing 0.08 m of snow with 662 N of drag (docs/machines.md, "Undercarriage drag")
+    assert seen == {"go", "immobilized", "no_slip_balances"}
     assert summary.kind == "machine" and summary.cases == 12 and summary.errors == {}
     assert summary.verdicts["go"] + summary.verdicts["no-go"] == 12
     assert sum(summary.no_go.values()) == summary.verdicts["no-go"]
@@ -224,7 +226,7 @@ def test_go_map_classes_match_the_store(grid, tmp_path):
         for (k, j), cls in np.ndenumerate(stored):
             assert tuple(colours[k, j]) == pytest.approx(to_rgba(GO_CLASSES[code[str(cls)]][1])), (c, k, j, cls)
     legend = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert legend == ["go", "no-go: immobilized", "no-go: the belly ploughs", "no-go: no slip balances"]
+    assert legend == ["go", "no-go: immobilized", "no-go: no slip balances"]
     png = plot_go_no_go(grid[1], tmp_path / "go.png", facet="machine")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
 

@@ -130,8 +130,10 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
     if w.stuck:
         rs = ch.run(w.stuck_slip)
         b = ch.belly_of(rs) if rs[-1].regime != "immobilized" else None
-        reason = w.stuck if w.stuck.startswith("belly:") else f"{w.stuck}, before the driven wheels pull enough"
-        return DriveResult(**base, verdict="no-go", reason=reason, slip=math.nan, motion_resistance=math.nan,
+        belly = w.stuck.startswith("belly:")
+        reason = w.stuck if belly else f"{w.stuck}, before the driven wheels pull enough"
+        return DriveResult(**base, verdict="no-go", reason=reason, limit="belly" if belly else "immobilized",
+                           slip=math.nan, motion_resistance=math.nan,
                            spare_drawbar_pull=w.spare if math.isfinite(w.spare) else math.nan, max_slope=math.nan,
                            clearance_margin=_clearance(m, rs) if b is not None else math.nan, axles=rs,
                            undercarriage_drag=b.drag if b is not None else math.nan)
@@ -151,14 +153,16 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
         rs = _run_or_empty(ch, at)
         why = w.slides or (f"no braking balance: the machine slides: the descent ({-100.0 * grade:.3g} %) is "
                            f"steeper than the {100.0 * descent:.3g} % the braked wheels hold")
-        return DriveResult(**base, verdict="no-go", reason=why, slip=math.nan,
-                           motion_resistance=_total_mr(rs) if rs else math.nan, spare_drawbar_pull=math.nan, clearance_margin=_clearance(m, rs) if rs else math.nan,
+        return DriveResult(**base, verdict="no-go", reason=why, limit="slides", slip=math.nan,
+                           motion_resistance=_total_mr(rs) if rs else math.nan, spare_drawbar_pull=math.nan,
+                           clearance_margin=_clearance(m, rs) if rs else math.nan,
                            axles=rs, notes=_notes(ch, w, st, descent), **limits)
     if not math.isfinite(w.slip):
         rs = ch.run(w.spare_slip)
         b = ch.belly_at(w.spare_slip)
         need = ch.grade_force + ch.drawbar_load
-        if b.drag > 0.0 and w.spare + b.drag >= 0.0:
+        limit = "belly" if b.drag > 0.0 and w.spare + b.drag >= 0.0 else "no_slip_balances"
+        if limit == "belly":
             reason = (f"belly: the undercarriage drag ({_n(b.drag)}, {b.snow_above_belly:.3g} m of snow above the "
                       f"belly) exceeds the {_n(w.spare + b.drag)} the wheels have to spare at best (slip "
                       f"{w.spare_slip:.3g})")
@@ -166,7 +170,7 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
             reason = (f"no slip balances: at best (slip {w.spare_slip:.3g}) all wheels together pull "
                       f"{_n(w.spare + need + b.drag)}, {_n(-w.spare)} short of the {_n(need + b.drag)} of grade, "
                       f"drawbar load and undercarriage drag")
-        return DriveResult(**base, verdict="no-go", reason=reason, slip=math.nan,
+        return DriveResult(**base, verdict="no-go", reason=reason, limit=limit, slip=math.nan,
                            motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
                            clearance_margin=_clearance(m, rs), axles=rs, notes=_notes(ch, w, st, descent),
                            undercarriage_drag=b.drag, **limits)
@@ -177,12 +181,13 @@ def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float
              if b.drag > 0.0 else f" and {margin:.3g} m of ground clearance")
     if steepest and grade > 0.0 and grade > st.grade:
         base["track_states"] = dict(start)
-        return DriveResult(**base, verdict="no-go",
+        return DriveResult(**base, verdict="no-go", limit="stops_uphill",
                            reason=(f"stops on the way up: the steepest slope it climbs from level ground is "
                                    f"{100.0 * st.grade:.3g} %, below this slope ({100.0 * grade:.3g} %; here alone "
                                    f"it would run at slip {w.slip:.3g})"),
                            slip=math.nan, motion_resistance=_total_mr(rs) + b.drag, spare_drawbar_pull=w.spare,
-                           clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent), undercarriage_drag=b.drag,
+                           clearance_margin=margin, axles=rs, notes=_notes(ch, w, st, descent),
+                           undercarriage_drag=b.drag,
                            **limits)
     base["track_states"] = ch.track_states(rs)
     base.update(speed_from_power(m, rs, tyres))
@@ -256,8 +261,9 @@ def _towed_only(m: Machine, ch: _Chain, base: dict) -> DriveResult:
     tow force it needs is its motion resistance, the belly's drag and the grade and drawbar loads."""
     rs = ch.run(0.0)
     if rs[-1].regime == "immobilized":
-        return DriveResult(**base, verdict="no-go", reason=rs[-1].reason, slip=math.nan, motion_resistance=math.nan,
-                           spare_drawbar_pull=math.nan, max_slope=math.nan, clearance_margin=math.nan, axles=rs)
+        return DriveResult(**base, verdict="no-go", reason=rs[-1].reason, limit="immobilized", slip=math.nan,
+                           motion_resistance=math.nan, spare_drawbar_pull=math.nan, max_slope=math.nan,
+                           clearance_margin=math.nan, axles=rs)
     b = ch.belly_of(rs)
     mr = _total_mr(rs) + b.drag
     margin = _clearance(m, rs)
@@ -269,7 +275,8 @@ def _towed_only(m: Machine, ch: _Chain, base: dict) -> DriveResult:
         if b.drag > 0.0:
             reason += f" (of which {_n(b.drag)} undercarriage drag)"
         base["track_states"] = ch.track_states(rs)
-    return DriveResult(**base, verdict=verdict, reason=reason, slip=math.nan, motion_resistance=mr,
+    return DriveResult(**base, verdict=verdict, reason=reason, limit="belly" if b.high_centred else "",
+                       slip=math.nan, motion_resistance=mr,
                        spare_drawbar_pull=-need, max_slope=math.nan, clearance_margin=margin, axles=rs,
                        undercarriage_drag=b.drag)
 

@@ -248,7 +248,8 @@ def parse_grade(value) -> float:
         g = float(value)
     elif hasattr(value, "m_as") and hasattr(value, "dimensionality"):  # a pint Quantity: a grade or an angle
         if value.dimensionality:
-            raise InputError("slope", str(value), "a grade (dimensionless, e.g. 10 percent) or an angle (e.g. 5 degree)")
+            raise InputError("slope", str(value), "a grade (dimensionless, e.g. 10 percent) or an angle (e.g. "
+                             "5 degree)")
         try:  # percent and plain numbers are unitless (a grade); degree and radian are angles
             g = float(value.m_as("dimensionless")) if value.unitless else math.tan(float(value.m_as("radian")))
         except Exception:   # a non-scalar magnitude

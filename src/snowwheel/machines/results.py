@@ -134,6 +134,10 @@ class DriveResult:
     undercarriage_drag: float = 0.0
     """The belly's drag in the snow between the ruts at the answer's slip, N (machines.undercarriage); included
     in ``motion_resistance``."""
+    limit: str = ""
+    """What stops a no-go, by the verdict's structure (docs/machines.md "The verdict"): 'immobilized', 'belly'
+    (high-centred, or the undercarriage drag exceeds what the wheels spare), 'no_slip_balances', 'slides' (no
+    braking balance downhill) or 'stops_uphill' (steeper than the steepest slope from level); '' for a go."""
     max_speed: float = math.nan
     """Power-limited speed at the slope, m/s: eta P / sum(wheels M / (r_0 (1 - i))) over the driven axles at the
     operating slip (the forces at the machine's speed); infinite (JSON null) where the axles need no torque
@@ -166,7 +170,7 @@ class DriveResult:
                "max_slope_at_jump": self.max_slope_at_jump,
                "max_descent_pct": num(100.0 * self.max_descent),
                "max_descent_at_search_limit": self.max_descent == 1.0,
-               "undercarriage_drag_N": num(self.undercarriage_drag),
+               "undercarriage_drag_N": num(self.undercarriage_drag), "limit": self.limit,
                "max_speed_m_s": num(self.max_speed), "energy_per_km_MJ": num(self.energy_per_km / 1e6),
                "fuel_per_km_kg": num(self.fuel_per_km),
                "clearance_margin_m": num(self.clearance_margin), "machine_pass": self.machine_pass,

@@ -294,16 +294,14 @@ def empty_machine_block(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
 
 def reason_class(res) -> str:
     """The class of a drive verdict (fields.REASON_CLASSES) from the result's structure, not its wording, in
-    the order machines.drive decides: an immobilized axle; driven axles without a balancing slip (no slip
-    balances); a negative clearance margin at the operating slip (the belly ploughs)."""
+    the order machines.drive decides: an immobilized axle; the belly (``DriveResult.limit`` 'belly':
+    high-centred, or its drag exceeding what the wheels spare); driven axles without a balancing slip (no slip
+    balances, sliding downhill, steeper than the steepest slope)."""
     if res.verdict == "go":
         return "go"
     if any(getattr(a, "regime", "") == "immobilized" for a in res.axles):
         return "immobilized"
-    if any(getattr(a, "driven", False) for a in res.axles) and not math.isfinite(_num(res.slip)):
-        return "no_slip_balances"
-    margin = _num(res.clearance_margin)
-    if math.isfinite(margin) and margin < 0.0:
+    if getattr(res, "limit", "") == "belly":
         return "belly_ploughs"
     return "no_slip_balances"
 

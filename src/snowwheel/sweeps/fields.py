@@ -120,8 +120,9 @@ VERDICTS: tuple[str, ...] = ("", "go", "no-go")
 """Codes of ``verdict`` (per case): 0 = no verdict (the case failed or is not computed yet)."""
 REASON_CLASSES: tuple[str, ...] = ("", "go", "immobilized", "belly_ploughs", "no_slip_balances", "failed")
 """Codes of ``reason_class`` (per case): why the verdict is what it is. ``immobilized``: an axle sinks to the
-axle or has no towed equilibrium; ``belly_ploughs``: the wheels run deeper than the ground clearance;
-``no_slip_balances``: no driveline slip gives the pull the resistances need; ``failed``: no verdict (no
+axle or has no towed equilibrium; ``belly_ploughs``: the belly stops it (high-centred, or its undercarriage
+drag exceeds what the wheels spare; machines.undercarriage); ``no_slip_balances``: no driveline slip gives
+the pull the resistances need (sliding downhill and slopes steeper than the steepest included); ``failed``: no verdict (no
 converged answer, outside the valid range or crashed: ``error_kind`` says which); 0 = not computed yet."""
 REASON_TEXT = {"go": "go", "immobilized": "no-go: immobilized", "belly_ploughs": "no-go: the belly ploughs",
                "no_slip_balances": "no-go: no slip balances", "failed": "failed: no verdict"}
