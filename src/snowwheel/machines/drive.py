@@ -14,7 +14,7 @@ from .._validate import check_range
 from ..errors import EquilibriumDiagnostics, EquilibriumError, InputError
 from ..materials.catalogue import resolve_snow
 from ..passes.layers import resolve_snowpack
-from ..passes.run import SnowState, SolverOptions
+from ..passes.run import MAX_CARRIED_COMPRESSION, MAX_DEPTH, MAX_SPEED, SnowState, SolverOptions
 from ..kinematics.cycloid import advance_per_radian
 from ..traction.bound import DRAWBAR_COEFFICIENT_MAX
 from ..tyre.tyre import resolve_tyre
@@ -45,8 +45,9 @@ def _states(machine: Machine, state, depth: float) -> dict:
     for t, s in given.items():
         if not isinstance(s, SnowState):
             raise InputError(f"state[{t}]", s, "a passes.run.SnowState")
-        check_range(f"state[{t}].depth", s.depth, 0.0, 5.0, lo_open=True, unit="m")
-        check_range(f"state[{t}].carried_compression", s.carried_compression, 0.0, 10.0, unit="m")
+        check_range(f"state[{t}].depth", s.depth, 0.0, MAX_DEPTH, lo_open=True, unit="m")
+        check_range(f"state[{t}].carried_compression", s.carried_compression, 0.0, MAX_CARRIED_COMPRESSION,
+                    unit="m")
         if s.pass_number < 1:
             raise InputError(f"state[{t}].pass_number", s.pass_number, "an integer >= 1")
     return given
@@ -78,9 +79,9 @@ def drive_passes(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: flo
     pack, snow, depth = resolve_snowpack(snow, snowpack, depth)
     snow = resolve_snow(snow)
     grade = parse_grade(slope)
-    speed = m.speed if speed is None else check_range("speed", to_si(speed, "speed", "speed"), 0.0, 30.0,
+    speed = m.speed if speed is None else check_range("speed", to_si(speed, "speed", "speed"), 0.0, MAX_SPEED,
                                                         lo_open=True, unit="m/s")
-    depth = check_range("depth", to_si(depth, "length", "depth"), 0.0, 5.0, lo_open=True, unit="m")
+    depth = check_range("depth", to_si(depth, "length", "depth"), 0.0, MAX_DEPTH, lo_open=True, unit="m")
     drawbar_load = check_range("drawbar_load", to_si(drawbar_load, "force", "drawbar_load"), 0.0, 10.0 * m.weight,
                                unit="N (up to ten times the weight)")
     if isinstance(passes, bool) or not isinstance(passes, (int, np.integer)) or not 1 <= passes <= MAX_MACHINE_PASSES:
