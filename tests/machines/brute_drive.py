@@ -120,11 +120,20 @@ class Chain:
         return self._runs[slip]
 
     def net(self, slip: float) -> float:
-        """Net pull at ``slip``, N; NaN where an axle is immobilized."""
+        """Net pull at ``slip``, N, the belly's drag taken off (machines.undercarriage, shared with drive, as the
+        per-wheel solvers are); NaN where an axle is immobilized or the belly is high-centred."""
+        from snowwheel.machines.undercarriage import belly_drag
+        from snowwheel.materials.catalogue import resolve_snow
         rs = self.run(slip)
         if rs[-1].regime == "immobilized":
             return math.nan
-        return sum(a.drawbar_pull for a in rs) - self.grade_force - self.drawbar_load
+        width, length = self.m.belly
+        b = belly_drag(snow=resolve_snow(self.snow), depth=self.depth,
+                       snow_above_belly=max(a.wheel_depth for a in rs) - self.m.ground_clearance, width=width,
+                       length=length, weight=self.m.weight * math.cos(math.atan(self.grade)))
+        if b.high_centred:
+            return math.nan
+        return sum(a.drawbar_pull for a in rs) - self.grade_force - self.drawbar_load - b.drag
 
     def scan(self):
         """(slips, nets) reachable from -0.05 up to the first immobilized slip, the first such slip or None."""
@@ -204,10 +213,7 @@ def drive(machine, snow: str, depth: float, grade: float = 0.0, drawbar_load: fl
         slip = s0 + (s1 - s0) * (-n0) / (n1 - n0)
     axles = ch.run(slips[first])
     depths = [a.wheel_depth for a in axles]
-    margin = ch.m.ground_clearance - max(depths)
-    if margin < 0.0:
-        return Machine(verdict="no-go", reason="the belly ploughs", slip=slip, spare=spare, spare_slip=spare_slip,
-                       spare_error=err, clearance_margin=margin, axles=axles)
+    margin = ch.m.ground_clearance - max(depths)   # (a belly in the snow drags: in net, not a verdict of its own)
     return Machine(verdict="go", reason="runs at slip", slip=slip, spare=spare, spare_slip=spare_slip,
                    spare_error=err, clearance_margin=margin, axles=axles,
                    max_grade=steepest(machine, snow, depth, grade, drawbar_load, spare) if with_steepest

@@ -53,7 +53,7 @@ def test_drive_agrees_with_a_brute_force_search(machine, snow, depth, grade, ste
         assert new.spare_drawbar_pull <= ref.spare + ref.spare_error + 1e-5 * weight
     if steep:
         # the steepest slope: the brute-force scan's resolution 0.001 in grade
-        assert new.max_grade == pytest.approx(ref.max_grade, abs=brute.GRADE_FINE)
+        assert new.max_slope == pytest.approx(ref.max_grade, abs=brute.GRADE_FINE)
     json.dumps(new.to_dict(), allow_nan=False)
 
 

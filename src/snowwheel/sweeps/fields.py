@@ -104,7 +104,7 @@ MACHINE_FIELDS: tuple[Field, ...] = (
     Field(attr="spare_drawbar_pull", var="spare_drawbar_pull_N", units="N",
           description="drawbar pull to spare beyond the motion, grade and drawbar resistances (negative: short of"
                       " balance by this much; a machine without a driven axle: minus the tow force it needs)"),
-    Field(attr="max_grade", var="max_slope_pct", units="percent",
+    Field(attr="max_slope", var="max_slope_pct", units="percent",
           description="steepest slope the machine climbs (spare drawbar pull zero), 100 x rise over run"),
     Field(attr="slip", var="slip", units="1", description="the driveline's slip where the forces balance"),
     Field(attr="motion_resistance", var="motion_resistance_N", units="N",
@@ -120,8 +120,9 @@ VERDICTS: tuple[str, ...] = ("", "go", "no-go")
 """Codes of ``verdict`` (per case): 0 = no verdict (the case failed or is not computed yet)."""
 REASON_CLASSES: tuple[str, ...] = ("", "go", "immobilized", "belly_ploughs", "no_slip_balances", "failed")
 """Codes of ``reason_class`` (per case): why the verdict is what it is. ``immobilized``: an axle sinks to the
-axle or has no towed equilibrium; ``belly_ploughs``: the wheels run deeper than the ground clearance;
-``no_slip_balances``: no driveline slip gives the pull the resistances need; ``failed``: no verdict (no
+axle or has no towed equilibrium; ``belly_ploughs``: the belly stops it (high-centred, or its undercarriage
+drag exceeds what the wheels spare; machines.undercarriage); ``no_slip_balances``: no driveline slip gives
+the pull the resistances need (sliding downhill and slopes steeper than the steepest included); ``failed``: no verdict (no
 converged answer, outside the valid range or crashed: ``error_kind`` says which); 0 = not computed yet."""
 REASON_TEXT = {"go": "go", "immobilized": "no-go: immobilized", "belly_ploughs": "no-go: the belly ploughs",
                "no_slip_balances": "no-go: no slip balances", "failed": "failed: no verdict"}
