@@ -1,4 +1,4 @@
-"""``snowwheel map`` and ``snowwheel map-plot``: trafficability maps from gridded snow data (docs/maps.md).
+"""``snowwheel map``, ``snowwheel map-plot`` and ``snowwheel map-export``: trafficability maps from gridded snow data (docs/maps.md).
 
 Bad input (a missing variable, wrong units, an unknown machine) is one line and exit code 2 (cli.main).
 """
@@ -25,6 +25,7 @@ def plot_map(store: Path, var: str, time: str | None, out: Path) -> Path:
     from matplotlib.patches import Patch
 
     from ..errors import InputError
+    from ..maps.export import pick_time
     from ..viz._common import format_of, new_figure, save_figure
     format_of(out)
     try:
@@ -36,18 +37,7 @@ def plot_map(store: Path, var: str, time: str | None, out: Path) -> Path:
         allowed = ", ".join(plottable)
         raise InputError("var", var, f"one of {allowed}")
     da = ds[var]
-    tdims = [d for d in da.dims if np.issubdtype(ds[d].dtype, np.datetime64)]
-    label = ""
-    if tdims:
-        td = tdims[0]
-        if time is None:
-            da = da.isel({td: 0})
-        else:
-            try:
-                da = da.sel({td: np.datetime64(time)}, method="nearest")
-            except ValueError:
-                raise InputError("time", time, "a date such as 2024-01-15") from None
-        label = str(np.datetime_as_string(da[td].values, unit="D"))
+    da, label = pick_time(da, time)
     ydim, xdim = [d for d in da.dims]
     fig = new_figure(7.0, 5.0)
     ax = fig.add_subplot()
@@ -154,3 +144,22 @@ def register(app: typer.Typer) -> None:
         """Draw one time of a map store: classes with a legend in words, numbers with their units."""
         p = plot_map(store, var, time, output)
         typer.echo(f"wrote {p}")
+
+    @app.command("map-export")
+    def map_export(
+        store: Path = typer.Argument(..., help="a map store written by snowwheel map"),
+        var: str = typer.Option("verdict_class", "--var", help="verdict_class, reason_class or a number "
+                                "(spare_drawbar_pull_N, snow_depth_m, slope_pct, ...)"),
+        time: Optional[str] = typer.Option(None, "--time", help="date, nearest step (default the first)"),
+        output: Path = typer.Option(..., "-o", "--output", help="Cloud-Optimised GeoTIFF: .tif"),
+        as_json: bool = typer.Option(False, "--json", help="what was written, as JSON"),
+    ):
+        """One variable of a map store at one time as a Cloud-Optimised GeoTIFF (classes: an 8-bit band with its
+        flag meanings and a colour table)."""
+        from ..maps.export import export_geotiff
+        info = export_geotiff(store, var, output, time=time)
+        if as_json:
+            typer.echo(json.dumps(info, indent=2))
+            return
+        typer.echo(f"wrote {info['output']}: {info['var']} {info['time']} ({info['dtype']}, {info['crs'] or 'no CRS'}"
+                   + (f"; classes {' '.join(info['classes'])}" if info["classes"] else "") + ")")

@@ -27,6 +27,7 @@ from .. import __version__
 from ..errors import InputError
 from .cells import NEAR_BULK_DENSITY, NEAR_BULK_WATER, NUMBERS, VERDICTS, CellInput, cell_layers, \
     check_layers_method, check_passes, classify_codes, classify_input, machine_cell, near_bulk
+from .classes import GIS_NAMES, gis_arrays
 from .emulator import MAX_SOLVES, REGIMES, Table, build_table, check_error, emulate_codes, parsed_table, table_axes, \
     utf8_cut
 from ..sweeps.store import to_netcdf, work_path
@@ -159,6 +160,7 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
         for k in NUMBERS:
             out[k][ok[at]] = [x[k] for x in rows]
         out["exact_cell"][ok[at]] = True
+    out.update(gis_arrays(out["verdict"], out["reason"], depth, density, water, slope))
     return {k: v.reshape(shape) for k, v in out.items()}
 
 
@@ -291,7 +293,7 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
         if not out.exists():
             create_store(out, ds, depth, dims, space, rows, m, passes, exact, desc, identity, table_json, width, method)
         t1 = _time.perf_counter()
-        store = MapStore(out, dims, space[0], ("verdict", "reason", *NUMBERS)
+        store = MapStore(out, dims, space[0], ("verdict", "reason", *NUMBERS, *GIS_NAMES)
                        + (("reason_node",) if table_json is not None else ()))
         todo = [k for k, a in enumerate(starts) if not store.verified(k, a, min(a + rows, ny))]
         sel = lambda a: {space[0]: slice(a, min(a + rows, ny))}  # noqa: E731

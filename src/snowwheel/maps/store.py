@@ -20,6 +20,7 @@ import numpy as np
 from .. import __version__
 from ..errors import InputError
 from .cells import LONG_NAMES, NEAR_BULK_DENSITY, NEAR_BULK_WATER, NUMBERS, UNITS, VERDICTS, classify_codes
+from .classes import gis_variables
 from .crs import cf_coordinates, output_grid_mapping
 from .emulator import Table, parsed_table, utf8_cut
 
@@ -98,6 +99,7 @@ def create_store(out, ds, depth, dims, space, rows, m, passes, exact, desc, iden
     for k in NUMBERS:
         v[k] = (dims, da.full(shape, np.nan, dtype="float64", chunks=chunks),
                 {"units": UNITS[k], "long_name": LONG_NAMES[k]})
+    v.update(gis_variables(dims, shape, chunks))
     if table_json is not None:
         t = parsed_table(table_json)
         v["reason_node"] = (dims, da.full(shape, -1, dtype=np.int32, chunks=chunks),

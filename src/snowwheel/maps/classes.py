@@ -1,0 +1,139 @@
+"""The integer classes of a map store and the inputs it keeps beside the verdict (docs/maps.md, "GIS classes"):
+``verdict_class`` and ``reason_class`` with CF ``flag_values`` / ``flag_meanings`` (the text variables verdict and
+reason are kept beside them), a colour per class for GIS tools, and the cell's inputs as the model read them
+(snow depth, bulk density, liquid water and the slope used).
+
+A reason class is decided from the verdict and the reason's opening words, which machines.drive writes in fixed
+forms ("runs at slip", "no slip balances", "the belly ploughs", "... before the driven wheels pull enough"), and
+from the bad-cell texts of cells.classify_codes, one class each.
+"""
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from .cells import VERDICTS, classify_codes
+
+CLASS_FILL = 255
+"""Fill value of the class variables (a cell not yet written; GDAL's nodata on export)."""
+
+VERDICT_COLOURS = {"go": "#2e7d32", "no-go": "#c62828", "bad": "#9e9e9e", "no-snow": "#fff8e1", "failed": "#ff8f00"}
+"""A colour per verdict (the map-plot legend's)."""
+
+_BAD_TEXTS = classify_codes(np.zeros(1), np.zeros(1), np.zeros(1))[1]
+_MOVE = [("go_pull_to_spare", "go", "go: runs with drawbar pull to spare", ()),
+         ("go_towed", "go", "go: no driven axle, it moves when towed", (b"no driven axle",)),
+         ("no_go_short_of_pull", "no-go", "no-go: no slip balances, short of pull for grade and drawbar load",
+          (b"no slip balances",)),
+         ("no_go_belly_ploughs", "no-go", "no-go: the belly ploughs (wheels deeper than the ground clearance)",
+          (b"the belly ploughs",)),
+         ("no_go_immobilized", "no-go", "no-go: immobilized (a wheel sinks to its limit or cannot roll)", ()),
+         ("failed", "failed", "no answer: numerical failure (diagnostics in reason)", ())]
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", text.split(":", 1)[-1].lower()).strip("_")
+
+
+_REST = [("no_snow", "no-snow", t, ()) if t.startswith("no-snow") else ("bad_" + _slug(t), "bad", t, ())
+         for t in _BAD_TEXTS]
+REASON_CLASSES = tuple(_MOVE + _REST)
+"""(flag meaning, verdict, text, reason openings) of each reason class, its code the index: the model's reasons
+first, then each bad-cell or no-snow text of cells.classify_codes."""
+REASON_MEANINGS = tuple(c[0] for c in REASON_CLASSES)
+REASON_TEXTS = tuple(c[2] for c in REASON_CLASSES)
+VERDICT_MEANINGS = tuple(v.replace("-", "_") for v in VERDICTS)
+
+INPUTS = {"snow_depth_m": ("m", "snow depth the model read (bulk of a layered cell)", "surface_snow_thickness"),
+          "snow_density_kg_m3": ("kg m-3", "bulk snow density the model read", "snow_density"),
+          "liquid_water": ("1", "liquid water of the snow the model read (volume fraction)", None),
+          "slope_pct": ("percent", "terrain slope used (taken uphill; 0 on level ground)", None)}
+"""The cell's inputs the store keeps: name -> (units, long name, CF standard name or None)."""
+
+
+def flag_attrs(kind: str) -> dict:
+    """CF flag attributes of ``verdict_class`` or ``reason_class`` (CF-1.10 section 3.5), with the texts and
+    colours beside them (``flag_texts``, ``flag_colors``: '|'-separated, one per flag)."""
+    if kind == "verdict":
+        vals, means, texts = list(range(len(VERDICTS))), VERDICT_MEANINGS, VERDICTS
+        colours = [VERDICT_COLOURS[v] for v in VERDICTS]
+        long = "machine verdict class (text in verdict)"
+    else:
+        vals, means, texts = list(range(len(REASON_CLASSES))), REASON_MEANINGS, REASON_TEXTS
+        colours = [VERDICT_COLOURS[c[1]] for c in REASON_CLASSES]
+        long = "class of the verdict's reason (the full text, with the cell's numbers, in reason)"
+    return {"long_name": long, "flag_values": np.array(vals, dtype=np.uint8), "flag_meanings": " ".join(means),
+            "flag_texts": " | ".join(texts), "flag_colors": " ".join(colours),
+            "comment": f"{CLASS_FILL}: not computed (fill value)"}
+
+
+def verdict_classes(verdict) -> np.ndarray:
+    """The verdict class (index in cells.VERDICTS) of each verdict (UTF-8 bytes or text); CLASS_FILL for none."""
+    v = np.asarray(verdict)
+    out = np.full(v.shape, CLASS_FILL, dtype=np.uint8)
+    for k, name in enumerate(VERDICTS):
+        out[v == (name.encode() if v.dtype.kind == "S" else name)] = k
+    return out
+
+
+def reason_classes(verdict, reason) -> np.ndarray:
+    """The reason class (index in REASON_CLASSES) of each cell from its verdict and reason (UTF-8 bytes or text):
+    a go or no-go by the reason's opening words (a no-go of none of them: immobilized), a bad or no-snow cell by
+    its text, a failed cell failed; CLASS_FILL for a cell without a verdict."""
+    v = np.asarray(verdict)
+    r = np.asarray(reason)
+    if v.dtype.kind != "S":
+        v = np.char.encode(v.astype(str), "utf-8")
+    if r.dtype.kind != "S":
+        r = np.char.encode(r.astype(str), "utf-8")
+    out = np.full(v.shape, CLASS_FILL, dtype=np.uint8)
+    for verdict_name in ("go", "no-go"):   # the classes with openings first, the one without takes the rest
+        here = v == verdict_name.encode()
+        ks = [k for k, c in enumerate(REASON_CLASSES) if c[1] == verdict_name]
+        for k in sorted(ks, key=lambda k: not REASON_CLASSES[k][3]):
+            openings = REASON_CLASSES[k][3]
+            hit = here & (out == CLASS_FILL)
+            if openings:
+                hit &= np.logical_or.reduce([np.char.startswith(r, o) for o in openings])
+            out[hit] = k
+    out[v == b"failed"] = REASON_MEANINGS.index("failed")
+    for k, (_m, cls_verdict, text, _o) in enumerate(REASON_CLASSES):
+        if cls_verdict in ("bad", "no-snow"):
+            out[(v == cls_verdict.encode()) & (r == text.encode("utf-8")[:r.dtype.itemsize])] = k
+    return out
+
+
+def input_arrays(depth, density, water, slope) -> dict[str, np.ndarray]:
+    """The stored inputs of a block (INPUTS) from its SI arrays (slope rise over run, None: level)."""
+    shape = np.shape(depth)
+    s = np.zeros(shape) if slope is None else np.broadcast_to(np.asarray(slope, dtype=float), shape)
+    return {"snow_depth_m": np.asarray(depth, dtype=float), "snow_density_kg_m3": np.asarray(density, dtype=float),
+            "liquid_water": np.asarray(water, dtype=float), "slope_pct": 100.0 * np.asarray(s, dtype=float)}
+
+
+def input_attrs(name: str) -> dict:
+    units, long, std = INPUTS[name]
+    return {"units": units, "long_name": long, **({"standard_name": std} if std else {})}
+
+
+GIS_NAMES = ("verdict_class", "reason_class", *INPUTS)
+"""The store's variables of this module, in its order."""
+
+
+def gis_arrays(verdict, reason, depth, density, water, slope) -> dict[str, np.ndarray]:
+    """A block's GIS_NAMES arrays, flat: the classes of its verdicts and reasons, its inputs (SI; slope rise over
+    run, None: level)."""
+    ins = input_arrays(depth, density, water, slope)
+    return {"verdict_class": verdict_classes(verdict), "reason_class": reason_classes(verdict, reason),
+            **{k: a.ravel() for k, a in ins.items()}}
+
+
+def gis_variables(dims, shape, chunks) -> dict:
+    """The empty GIS_NAMES variables of a new store (dask arrays), with their CF attributes."""
+    import dask.array as da
+    out = {f"{k}_class": (dims, da.full(shape, CLASS_FILL, dtype=np.uint8, chunks=chunks),
+                          {**flag_attrs(k), "_FillValue": CLASS_FILL}) for k in ("verdict", "reason")}
+    for k in INPUTS:
+        out[k] = (dims, da.full(shape, np.nan, dtype="float64", chunks=chunks), input_attrs(k))
+    return out
