@@ -8,21 +8,13 @@ import pytest
 import xarray as xr
 
 from snowwheel.cli.main import run as cli
-from snowwheel.maps import VERDICTS, classify_input, run_map
+from snowwheel.maps import VERDICTS, classify_input
 from snowwheel.maps.classes import CLASS_FILL, REASON_CLASSES, REASON_MEANINGS, flag_attrs, reason_classes, \
     verdict_classes
 
-SYN = "snowwheel.maps.synthetic:cell"
-
-
 @pytest.fixture(scope="module")
-def store(tmp_path_factory):
-    import make_era5land_like
-    d = tmp_path_factory.mktemp("gis")
-    nc = d / "grid.nc"
-    make_era5land_like.main(["-o", str(nc), "--lat", "8", "--lon", "5", "--days", "4"])
-    out = d / "map.zarr"
-    run_map(nc, out, machine="forwarder-8w", model=SYN, slope="10%", check_sample=0)
+def store(synthetic_map):
+    _d, nc, out = synthetic_map
     return nc, out
 
 

@@ -165,6 +165,42 @@ def _attach_plot(app: typer.Typer) -> None:
     app.registered_groups = _Hook(app.registered_groups)
 
 
+def _drive_samples(machine, snow, depth, slope, drawbar_load, speed, passes, samples, seed, mass_sd, fmt):
+    """``drive --samples``: the probability of go with its standard error, the quantiles and the drivers."""
+    from ..machines import drive_samples
+    r = _solve(drive_samples, machine, snow=snow, depth=_num(depth), slope=slope, drawbar_load=_num(drawbar_load),
+               speed=None if speed is None else _num(speed), passes=passes, samples=samples, seed=seed,
+               mass_sd=_num(mass_sd))
+    d = r.to_dict()
+    if fmt is Format.json:
+        return _echo_json(d)
+    c = d["case"]
+    console.print(f"{c['machine']} in {c['depth_m']:.3g} m of {c['snow']}, slope {c['slope_pct']:.3g} %: "
+                  f"[bold]probability of go {d['probability_of_go']:.3f} ± {d['probability_of_go_se']:.3f}[/bold] "
+                  f"(Monte Carlo standard error; 95 % {d['probability_of_go_ci95'][0]:.3f} to "
+                  f"{d['probability_of_go_ci95'][1]:.3f}; {d['answered']} of {d['samples']} draws answered, "
+                  f"{d['seconds']:.1f} s)")
+    t = Table(header_style="bold")
+    for head in ("output", "n", "5 %", "50 %", "95 %", "50 % interval (95 %)"):
+        t.add_column(head, justify="right")
+    for k, q in d["quantiles"].items():
+        f = (lambda v: "-" if v is None else f"{v:.4g}")
+        t.add_row(f"{k} ({q['unit']})", str(q["n"]), f(q["p05"]), f(q["p50"]), f(q["p95"]),
+                  f"{f(q['p50_ci95'][0])} to {f(q['p50_ci95'][1])}")
+    console.print(t)
+    dr = Table(title="what drives the spread (Spearman rank correlation)", header_style="bold")
+    for head in ("input", "sd", "spare pull", "rut", "steepest slope"):
+        dr.add_column(head, justify="right")
+    sd = {i["name"]: i["sd"] for i in d["inputs"]}
+    f2 = (lambda v: "-" if v is None else f"{v:+.2f}")
+    for row in d["drivers"][:8]:
+        dr.add_row(row["input"], f"{sd[row['input']]:.3g}", f2(row["spare_drawbar_pull_N"]), f2(row["rut_depth_m"]),
+                   f2(row["max_slope_pct"]))
+    console.print(dr)
+    for note in d["notes"]:
+        console.print(f"[yellow]note:[/yellow] {note}")
+
+
 def register(app: typer.Typer) -> None:
     machine_app = typer.Typer(help="The built-in machines and machine files.", no_args_is_help=True)
     app.add_typer(machine_app, name="machine")
@@ -283,15 +319,27 @@ def register(app: typer.Typer) -> None:
                                          "last (or of the pass that stopped it)"),
               snowpack: Optional[Path] = typer.Option(None, "--snowpack", help="layered snow cover: a snowpack TOML "
                                                       "file (instead of --snow and --depth)"),
+              samples: Optional[int] = typer.Option(None, "--samples", help="probability of go: N draws (scrambled "
+                                                    "Sobol) of the snow's standard errors, the tyre scaling and "
+                                                    "--mass-sd"),
+              seed: int = typer.Option(0, "--seed", help="with --samples: the Sobol scrambling's seed"),
+              mass_sd: str = typer.Option("0", "--mass-sd", help="with --samples: standard deviation of the "
+                                          "machine's mass, kg (or '2 t')"),
               fmt: Format = typer.Option(Format.table, "--format", help="table or json")):
         """Go or no-go of a machine in snow: the slip it runs at, its spare drawbar pull, the steepest slope,
-        and the rut behind each axle."""
+        and the rut behind each axle; with --samples N the probability of go over the inputs' uncertainties."""
         import click
         from ..machines import drive as drive_machine
         if snowpack is None:  # one snow: both options are needed (a snowpack brings its snows and depth)
             for value, hint in ((snow, "'--snow' (or '--snowpack')"), (depth, "'--depth'")):
                 if value is None:
                     raise click.MissingParameter(param_type="option", param_hint=hint)
+        if samples is not None:
+            if snowpack is not None:
+                raise click.BadParameter("--samples takes --snow and --depth (not a --snowpack)",
+                                         param_hint="'--samples'")
+            return _drive_samples(machine, snow, depth, slope, drawbar_load, speed, passes, samples, seed, mass_sd,
+                                  fmt)
         d = _solve(drive_machine, machine, snow=snow, depth=None if depth is None else _num(depth), slope=slope,
                    drawbar_load=_num(drawbar_load), speed=None if speed is None else _num(speed), passes=passes,
                    snowpack=snowpack).to_dict()

@@ -1,4 +1,4 @@
-"""``snowwheel map``, ``snowwheel map-plot`` and ``snowwheel map-export``: trafficability maps from gridded snow data (docs/maps.md).
+"""``snowwheel map``, ``snowwheel map-plot``, ``snowwheel map-export`` and ``snowwheel roads``: trafficability maps from gridded snow data (docs/maps.md).
 
 Bad input (a missing variable, wrong units, an unknown machine) is one line and exit code 2 (cli.main).
 """
@@ -163,3 +163,24 @@ def register(app: typer.Typer) -> None:
             return
         typer.echo(f"wrote {info['output']}: {info['var']} {info['time']} ({info['dtype']}, {info['crs'] or 'no CRS'}"
                    + (f"; classes {' '.join(info['classes'])}" if info["classes"] else "") + ")")
+
+    @app.command("roads")
+    def roads_cmd(
+        roads: Path = typer.Argument(..., help="lines: a GeoPackage (.gpkg) or GeoJSON (.geojson) in a stated CRS"),
+        store: Path = typer.Option(..., "--map", help="a map store written by snowwheel map"),
+        output: Path = typer.Option(..., "-o", "--output", help="the segments with their verdicts: .gpkg or "
+                                    ".geojson"),
+        segment: float = typer.Option(100.0, "--segment", help="segment length, m"),
+        time: Optional[str] = typer.Option(None, "--time", help="date, nearest step (default the first)"),
+        as_json: bool = typer.Option(False, "--json", help="the summary as JSON"),
+    ):
+        """Strip roads on a map: each line cut into segments, each with the verdict of its worst cell, the
+        limiting reason and where that cell is."""
+        from ..maps.roads import road_verdicts
+        s = road_verdicts(roads, store, output, segment_length=segment, time=time)
+        if as_json:
+            typer.echo(json.dumps(s, indent=2))
+            return
+        typer.echo(f"wrote {s['output']}: {s['segments']} segments of {s['segment_length_m']:g} m on {s['roads']} "
+                   f"lines ({s['time'] or 'no time'}): " + ", ".join(f"{k} {v / 1000:.2f} km"
+                                                                     for k, v in s["length_m"].items()))

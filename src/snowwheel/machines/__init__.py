@@ -3,6 +3,7 @@
 from .machine import Axle, Machine, builtin_names, parse_grade, resolve_machine
 from .drive import drive, drive_passes
 from .results import AxleResult, DriveResult
+from .uncertainty import DriveUncertainty, drive_samples
 
 __all__ = ["Axle", "Machine", "builtin_names", "parse_grade", "resolve_machine", "AxleResult", "DriveResult", "drive",
-           "drive_passes"]
+           "drive_passes", "DriveUncertainty", "drive_samples"]

@@ -52,7 +52,8 @@ def _states(machine: Machine, state, depth: float) -> dict:
 
 
 def drive(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: float = 0.0, speed: float | None = None,
-          options: SolverOptions | None = None, state=None, passes: int = 1, snowpack=None) -> DriveResult:
+          options: SolverOptions | None = None, state=None, passes: int = 1, snowpack=None,
+          tyres=None) -> DriveResult:
     """Go or no-go of ``machine`` in ``depth`` of ``snow`` on ``slope`` (grade: '10%', '5 deg' or rise over run)
     with an external ``drawbar_load``; depth, drawbar load and speed in SI or as strings with units ('40 cm',
     '2 kN', '5 km/h').
@@ -62,14 +63,16 @@ def drive(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: float = 0.
     SnowState; default virgin snow of ``depth``, which stays the original depth the ruts are measured from).
     ``passes``: the machine drives N times over its own ruts; the answer is that of pass N, or of the pass on
     which it stopped (``machine_pass``), with the solves of all passes counted (drive_passes gives each).
+    ``tyres``: one Tyre per axle instead of the machine's (machines.uncertainty draws them).
     """
     return drive_passes(machine, snow=snow, depth=depth, slope=slope, drawbar_load=drawbar_load, speed=speed,
-                        options=options, state=state, passes=passes, snowpack=snowpack, _last_only=True)[-1]
+                        options=options, state=state, passes=passes, snowpack=snowpack, tyres=tyres,
+                        _last_only=True)[-1]
 
 
 def drive_passes(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: float = 0.0,
                  speed: float | None = None, options: SolverOptions | None = None, state=None, passes: int = 1,
-                 snowpack=None, _last_only: bool = False) -> tuple[DriveResult, ...]:
+                 snowpack=None, tyres=None, _last_only: bool = False) -> tuple[DriveResult, ...]:
     """The machine ``passes`` times over its own ruts (drive's arguments): one DriveResult per machine pass,
     each starting in the ruts the one before left; it ends early at the first no-go (the machine does not get
     through, so it leaves no ruts for another pass)."""
@@ -84,6 +87,8 @@ def drive_passes(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: flo
                                unit="N (up to ten times the weight)")
     if isinstance(passes, bool) or not isinstance(passes, (int, np.integer)) or not 1 <= passes <= MAX_MACHINE_PASSES:
         raise InputError("passes", passes, f"an integer in [1, {MAX_MACHINE_PASSES}]")
+    if tyres is not None and len(tyres) != len(m.axles):
+        raise InputError("tyres", f"{len(tyres)} tyres", f"one Tyre per axle ({len(m.axles)})")
     options = options or SolverOptions()
     start = _states(m, state, depth)
     out: list[DriveResult] = []
@@ -91,7 +96,7 @@ def drive_passes(machine, *, snow=None, depth=None, slope=0.0, drawbar_load: flo
     for n in range(1, int(passes) + 1):
         before = (count.solves, count.evaluations)
         r = _drive_once(m, snow, pack, depth, grade, speed, options, drawbar_load, start, count,
-                        steepest=not _last_only or n == passes)
+                        steepest=not _last_only or n == passes, tyres=tyres)
         out.append(_with(r, machine_pass=n, solves=count.solves - (0 if _last_only else before[0]),
                          evaluations=count.evaluations - (0 if _last_only else before[1])))
         if r.verdict != "go":
@@ -106,10 +111,10 @@ def _with(r: DriveResult, **changes) -> DriveResult:
 
 
 def _drive_once(m: Machine, snow, pack, depth: float, grade: float, speed: float, options: SolverOptions,
-                drawbar_load: float, start: dict, count: _Count, steepest: bool = True) -> DriveResult:
+                drawbar_load: float, start: dict, count: _Count, steepest: bool = True, tyres=None) -> DriveResult:
     """One pass of the machine from the ruts ``start``: the verdict, the margins and the ruts it leaves."""
     guesses = _Guesses(len(m.axles))
-    tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
+    tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))] if tyres is None else list(tyres)
 
     def chain_at(g: float) -> _Chain:
         return _Chain(m, snow, depth, g, speed, options, drawbar_load, start, pack, count, guesses, tyres)

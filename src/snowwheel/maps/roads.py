@@ -1,0 +1,151 @@
+"""Strip roads on a map (docs/maps.md, "Strip roads"): each line of a GeoPackage or GeoJSON cut into segments of a
+stated length, the map's cells under each segment found, and the segment given the verdict of its worst cell, the
+limiting reason and where that cell is (geopandas, pyproj).
+
+A segment's cells are those nearest to points along it at most a quarter of a cell apart (and never more than a
+tenth of the segment), taken in the map's CRS; its worst cell is the one of the most severe verdict (no-go, then
+failed, bad, go, no-snow) and among those the least spare drawbar pull. Segment lengths are measured in the
+local UTM zone of the roads (pyproj), so they are metres whatever the roads' CRS.
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .cells import VERDICTS
+from .classes import CLASS_FILL, REASON_MEANINGS
+
+SEVERITY = ("no-go", "failed", "bad", "go", "no-snow")
+"""Verdicts from the most severe: a segment's verdict is that of its most severe cell."""
+ROAD_SUFFIXES = (".gpkg", ".geojson", ".json")
+
+
+def _cut(line, length: float):
+    """(start m, end m, piece) of ``line`` (metric CRS) cut into pieces of ``length`` (the last the rest)."""
+    from shapely.ops import substring
+    total = line.length
+    n = max(1, math.ceil(total / length - 1e-9))
+    return [(k * length, min((k + 1) * length, total), substring(line, k * length, min((k + 1) * length, total)))
+            for k in range(n)]
+
+
+def _nearest(coord: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Index of the nearest of the (monotonic) cell centres ``coord`` to each value, and whether the value lies
+    on the grid (within half a cell of a centre)."""
+    step = np.abs(np.diff(coord)).mean() if coord.size > 1 else 1.0
+    idx = np.abs(values[:, None] - coord[None, :]).argmin(axis=1)
+    return idx, np.abs(values - coord[idx]) <= 0.5 * step + 1e-9
+
+
+def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: str | None = None) -> dict:
+    """Per segment of ``segment_length`` metres of each line in the file ``roads``: the verdict, the limiting
+    reason and the worst cell of the map store ``store`` at ``time`` (nearest step; None: the first), written
+    to ``output`` (.gpkg or .geojson, temporary file and rename); returns a summary."""
+    import geopandas as gpd
+    import pandas as pd
+    from pyproj import Transformer
+    from shapely.geometry import LineString, MultiLineString
+
+    from .crs import axis_kind
+    from .export import open_store, pick_time, store_epsg
+
+    output = Path(output)
+    if output.suffix.lower() not in ROAD_SUFFIXES or Path(roads).suffix.lower() not in ROAD_SUFFIXES:
+        raise InputError("roads", f"{roads} -> {output}", "GeoPackage (.gpkg) or GeoJSON (.geojson) files")
+    if not (isinstance(segment_length, (int, float)) and 1.0 <= segment_length <= 1e5):
+        raise InputError("segment_length", segment_length, "1 to 100000 m")
+    try:
+        gdf = gpd.read_file(roads)
+    except Exception as exc:  # noqa: BLE001  (pyogrio's errors: a file that is not a vector layer)
+        raise InputError("roads", str(roads), f"a GeoPackage or GeoJSON of lines ({exc})") from None
+    if gdf.crs is None:
+        raise InputError("roads", str(roads), "lines in a stated CRS (the file names none)")
+    ds = open_store(store)
+    epsg = store_epsg(ds)
+    if epsg is None:
+        raise InputError("STORE", str(store), "a map store that names its CRS (a grid mapping with an EPSG code)")
+    layers = {}
+    for v in ("verdict", "reason", "verdict_class", "reason_class", "spare_drawbar_pull_N"):
+        if v not in ds:
+            raise InputError("STORE", str(store), f"a map store of today's layout (it has no {v}: map it again)")
+        layers[v], label = pick_time(ds[v], time)
+    dims = layers["verdict"].dims
+    kinds = {d: axis_kind(d, ds[d].attrs if d in ds.coords else {}) for d in dims}
+    xd = next(d for d in dims if kinds[d] in ("lon", "x"))
+    yd = next(d for d in dims if kinds[d] in ("lat", "y"))
+    arr = {k: a.transpose(yd, xd).values for k, a in layers.items()}
+    xs, ys = ds[xd].values.astype(float), ds[yd].values.astype(float)
+    lonlat = kinds[xd] == "lon"
+    step_cell = min(np.abs(np.diff(xs)).mean() if xs.size > 1 else 1.0,
+                    np.abs(np.diff(ys)).mean() if ys.size > 1 else 1.0)
+    utm = gdf.estimate_utm_crs()
+    metric = gdf.to_crs(utm)
+    to_map = Transformer.from_crs(utm, f"EPSG:{epsg}", always_xy=True)
+    back = Transformer.from_crs(utm, gdf.crs, always_xy=True)
+    # the smaller cell side in metres (a degree of latitude is about 111 km, of longitude that times cos(lat))
+    cell_m = step_cell * (111_000.0 * math.cos(math.radians(float(np.mean(ys)))) if lonlat else 1.0)
+    rank = {v: SEVERITY.index(v) for v in SEVERITY}
+    rows, geoms = [], []
+    keep = [c for c in gdf.columns if c != gdf.geometry.name]
+    for i, geom in enumerate(metric.geometry):
+        parts = list(geom.geoms) if isinstance(geom, MultiLineString) else [geom]
+        if not all(isinstance(p, LineString) for p in parts):
+            raise InputError("roads", f"feature {i}: {geom.geom_type}", "lines (LineString or MultiLineString)")
+        for part_no, line in enumerate(parts):
+            for seg_no, (a, b, piece) in enumerate(_cut(line, float(segment_length))):
+                n_pts = max(2, math.ceil(piece.length / max(min(0.25 * cell_m, 0.1 * segment_length), 1e-6)) + 1)
+                pts = [piece.interpolate(t, normalized=True) for t in np.linspace(0.0, 1.0, n_pts)]
+                px, py = to_map.transform(np.array([p.x for p in pts]), np.array([p.y for p in pts]))
+                px = np.asarray(px, dtype=float)
+                if lonlat and xs.max() > 180.0:           # a map on 0-360 longitudes
+                    px = np.mod(px, 360.0)
+                elif lonlat:
+                    px = (px + 180.0) % 360.0 - 180.0
+                ix, okx = _nearest(xs, px)
+                iy, oky = _nearest(ys, np.asarray(py, dtype=float))
+                on = okx & oky
+                cells = sorted(set(zip(iy[on].tolist(), ix[on].tolist())))
+                base = {c: gdf.iloc[i][c] for c in keep}
+                row = {**base, "road": i, "part": part_no, "segment": seg_no, "start_m": a, "end_m": b,
+                       "length_m": b - a, "time": label, "cells": len(cells),
+                       "off_map_share": float(1.0 - on.mean())}
+                if not cells:
+                    row.update(verdict="off-map", verdict_class=CLASS_FILL, reason_class=CLASS_FILL,
+                               reason_name="off_map", reason="no map cell under this segment",
+                               worst_cell_x=math.nan, worst_cell_y=math.nan, spare_drawbar_pull_N=math.nan,
+                               go_cells=0, no_go_cells=0)
+                else:
+                    vs = [str(arr["verdict"][c]) for c in cells]
+                    spare = [float(arr["spare_drawbar_pull_N"][c]) for c in cells]
+                    worst = min(range(len(cells)), key=lambda k: (rank.get(vs[k], 0),
+                                                                   spare[k] if math.isfinite(spare[k]) else -math.inf))
+                    c = cells[worst]
+                    rc = int(arr["reason_class"][c])
+                    row.update(verdict=vs[worst], verdict_class=int(arr["verdict_class"][c]), reason_class=rc,
+                               reason_name=REASON_MEANINGS[rc] if rc < len(REASON_MEANINGS) else "",
+                               reason=str(arr["reason"][c]), worst_cell_x=float(xs[c[1]]),
+                               worst_cell_y=float(ys[c[0]]), spare_drawbar_pull_N=spare[worst],
+                               go_cells=vs.count("go"), no_go_cells=vs.count("no-go"))
+                rows.append(row)
+                gx, gy = back.transform(*np.asarray(piece.coords).T)
+                geoms.append(LineString(np.c_[gx, gy]))
+    out = gpd.GeoDataFrame(pd.DataFrame(rows), geometry=geoms, crs=gdf.crs)
+    out.attrs = {}
+    output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = output.with_name(f".{output.stem}.writing{output.suffix}")
+    tmp.unlink(missing_ok=True)
+    try:
+        if output.suffix.lower() == ".gpkg":
+            out.to_file(tmp, driver="GPKG", layer="segments")
+        else:
+            out.to_file(tmp, driver="GeoJSON")
+        tmp.replace(output)
+    finally:
+        tmp.unlink(missing_ok=True)
+    counts = {v: int((out["verdict"] == v).sum()) for v in (*VERDICTS, "off-map")}
+    return {"output": str(output), "roads": int(len(gdf)), "segments": int(len(out)), "time": label,
+            "segment_length_m": float(segment_length), "counts": counts,
+            "length_m": {v: float(out.loc[out["verdict"] == v, "length_m"].sum()) for v in counts if counts[v]}}
