@@ -3,6 +3,7 @@
 The fast tests drive a closed-form model of the drawn inputs whose answer is known analytically (a normal spare
 pull: P(go) = Phi(mu / sigma), its quantiles mu + sigma z_q); the slow test drives the built-in forwarder in an
 estimated snow and checks the quantiles of 64 draws against a run of 256 within the stated intervals."""
+import json
 import math
 
 import numpy as np
@@ -43,6 +44,8 @@ def test_probability_and_quantiles_of_a_known_normal():
     assert r.drivers[0]["input"] == "p_w[0]" and r.drivers[0]["spare_drawbar_pull_N"] > 0.99
     assert all(abs(d["spare_drawbar_pull_N"]) < 0.2 for d in r.drivers[1:])      # the rest do not drive it
     assert any(d["input"].startswith("tyre.") for d in r.drivers)               # the tyre scaling was drawn
+    d = json.loads(json.dumps(r.to_dict(), allow_nan=False))                    # the JSON of --format json
+    assert d["probability_of_go"] == r.probability_of_go and len(d["probability_of_go_ci95"]) == 2
     big = drive_samples("forwarder-8w", snow=base, depth=0.4, samples=4096, seed=2, model=_linear_model(base))
     assert abs(big.probability_of_go - p_true) < 3.0 * big.probability_of_go_se
     for tag in ("p05", "p50", "p95"):
@@ -83,3 +86,22 @@ def test_the_forwarder_in_an_estimated_snow_256_against_1024():
             if q["n"] >= 20 and small.quantiles[k]["n"] >= 10:
                 lo, hi = small.quantiles[k][f"{tag}_ci95"]
                 assert lo - 1e-9 <= q[tag] <= hi + 1e-9, (k, q, small.quantiles[k])
+
+
+def test_inputs_are_truncated_to_their_valid_ranges_not_redrawn_whole():
+    """An estimated 250 kg/m3 snow's z_w[0] sits at the plate test depth (0.149 of 0.15 m): each input's normal
+    is truncated to where it alone is valid, so every draw keeps z_w[0] within (0, 0.15] m and few draws (a joint
+    condition) are replaced; the untruncated p_w[1] keeps its standard error."""
+    from snowwheel.snowpack import estimate_snow
+    snow = estimate_snow(density=250.0, liquid_water=0.0, grain_type="RG", warn=False, name="estimated 250")
+    seen = []
+
+    def model(machine, *, snow, tyres, **_):
+        seen.append((snow.pressure_sinkage.z_w[0], snow.pressure_sinkage.p_w[1]))
+        return {"go": True, "spare_drawbar_pull_N": 1.0, "rut_depth_m": 0.1, "max_slope_pct": 10.0}
+    r = drive_samples("forwarder-8w", snow=snow, depth=0.62, samples=256, seed=4, model=model)
+    z0, p1 = np.array(seen).T
+    assert z0.max() <= 0.15 + 1e-12 and z0.min() > 0.0
+    assert r.redraws < 0.25 * 256
+    u = next(x for x in uncertain_inputs(snow) if x.name == "p_w[1]")
+    assert np.std(p1) == pytest.approx(u.se, rel=0.1) and np.mean(p1) == pytest.approx(u.value, abs=0.15 * u.se)

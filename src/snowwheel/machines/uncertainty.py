@@ -9,9 +9,11 @@ What is drawn (each as a normal of its stated standard deviation, independent of
   shared by every axle's tyre (the same rule scales them all);
 - the machine's mass, where the user gives its standard deviation (``mass_sd``: payload spread).
 
-The draws are the points of a scrambled Sobol sequence (scipy.stats.qmc, seeded) through the normal quantile; a
-draw the value objects reject (e.g. a z_w beyond the test depth) is replaced by a pseudo-random one from the same
-normals until valid (counted), so the distributions are normals truncated to the valid ranges.
+The draws are the points of a scrambled Sobol sequence (scipy.stats.qmc, seeded) through the quantile of each
+input's normal truncated to the range where that input alone is valid (found by bisection against the value
+objects, e.g. a z_w at most the test depth); a draw the value objects still reject (a joint condition, e.g. the
+plates' asymptotes in order) is replaced by a pseudo-random one from the truncated normals until valid
+(counted in ``redraws``).
 """
 from __future__ import annotations
 
@@ -115,14 +117,46 @@ def _wilson(p: float, n: int, z: float = 1.959964) -> tuple[float, float]:
     return (max(0.0, c - h), min(1.0, c + h))
 
 
-def _sobol_normals(d: int, n: int, seed: int) -> np.ndarray:
-    """n x d standard normals from a scrambled Sobol sequence (seeded)."""
+TRUNCATION_SEARCH = 8.0
+"""Standard deviations either side within which an input's own valid range is searched (beyond: untruncated)."""
+
+
+def _valid_range(valid: Callable[[float], bool]) -> tuple[float, float]:
+    """The standard deviates (lo, hi) between which one input alone is valid (``valid(z)``, the others at their
+    values): bisection to 1e-4 from 0 out to TRUNCATION_SEARCH each way; +-inf where valid that far."""
+    out = []
+    for sign in (-1.0, 1.0):
+        if valid(sign * TRUNCATION_SEARCH):
+            out.append(sign * math.inf)
+            continue
+        ok, bad = 0.0, sign * TRUNCATION_SEARCH
+        while abs(bad - ok) > 1e-4:
+            mid = 0.5 * (ok + bad)
+            ok, bad = (mid, bad) if valid(mid) else (ok, mid)
+        out.append(ok)
+    return out[0], out[1]
+
+
+def _truncated(rng, lo: float, hi: float) -> float:
+    """One pseudo-random standard normal truncated to (lo, hi)."""
+    from scipy.stats import norm
+    a, b = norm.cdf(lo), norm.cdf(hi)
+    return float(norm.ppf(np.clip(a + rng.random() * (b - a), 1e-12, 1.0 - 1e-12)))
+
+
+def _sobol_normals(d: int, n: int, seed: int, bounds=None) -> np.ndarray:
+    """n x d standard normals from a scrambled Sobol sequence (seeded), each truncated to its ``bounds`` (lo, hi)
+    by the inverse of the truncated normal's distribution function (so every point is used)."""
     from scipy.stats import norm, qmc
     if d == 0:
         return np.zeros((n, 0))
     with warnings.catch_warnings():            # a sample count not a power of two loses balance, not validity
         warnings.simplefilter("ignore", UserWarning)
         u = qmc.Sobol(d, scramble=True, seed=seed).random(n)
+    u = np.clip(u, 1e-12, 1.0 - 1e-12)
+    if bounds is not None:
+        lo, hi = (norm.cdf(np.array([b[k] for b in bounds])) for k in (0, 1))
+        u = lo + u * (hi - lo)
     return norm.ppf(np.clip(u, 1e-12, 1.0 - 1e-12))
 
 
@@ -157,7 +191,27 @@ def drive_samples(machine, *, snow, depth, slope=0.0, drawbar_load=0.0, speed=No
                   "source": base_tyres[0].sources.get(k, "docs/tyres.md")} for k in tyre_fields]
               + ([{"name": "machine.mass", "value": m.mass, "sd": mass_sd, "source": "the user's spread"}]
                  if mass_sd else []))
-    z = _sobol_normals(len(names), int(samples), seed)
+    def snow_ok(j):
+        def ok(zj):
+            try:
+                apply_inputs(snow, {snow_in[j].name: snow_in[j].value + zj * snow_in[j].se * se_scale})
+                return True
+            except InputError:
+                return False
+        return ok
+
+    def tyre_ok(f):
+        def ok(zj):
+            try:
+                for t in base_tyres:
+                    t.replace(**{f: getattr(t, f) + zj * t.uncertainties.get(f, 0.0) * tyre_scale})
+                return True
+            except InputError:
+                return False
+        return ok
+    bounds = ([_valid_range(snow_ok(j)) for j in range(len(snow_in))] + [_valid_range(tyre_ok(f)) for f in tyre_fields]
+              + ([_valid_range(lambda zj: m.mass + zj * mass_sd > 0.0)] if mass_sd else []))
+    z = _sobol_normals(len(names), int(samples), seed, bounds)
     rng = np.random.default_rng(seed + 7919)
     ns, nt = len(snow_in), len(tyre_fields)
     tyre_cache: dict = {}
@@ -186,7 +240,7 @@ def drive_samples(machine, *, snow, depth, slope=0.0, drawbar_load=0.0, speed=No
                 break
             except InputError:
                 redraws += 1
-                zi = rng.standard_normal(len(names))
+                zi = np.array([_truncated(rng, lo, hi) for lo, hi in bounds])
         else:
             raise SnowwheelError(f"no valid draw of the inputs in {MAX_REDRAWS} tries: the standard errors leave "
                                  "the valid ranges almost always (lower se_scale or tyre_scale)")
@@ -217,8 +271,12 @@ def drive_samples(machine, *, snow, depth, slope=0.0, drawbar_load=0.0, speed=No
             row[tag], row[f"{tag}_ci95"] = v, [lo, hi]
         quantiles[k] = row
     drivers = _drivers(names, z, outs, answered)
+    truncated = [f"{nm} to {lo:+.2f}..{hi:+.2f} sd" for nm, (lo, hi) in zip(names, bounds)
+                 if math.isfinite(lo) or math.isfinite(hi)]
     notes = ["inputs drawn independently (no covariances are reported for the snow's fitted parameters, the tyre "
-             "scaling or the mass); invalid draws replaced (normals truncated to the valid ranges)",
+             "scaling or the mass), each normal truncated to its valid range"
+             + (f" ({'; '.join(truncated)})" if truncated else "")
+             + (f"; {redraws} draws failing a joint condition replaced" if redraws else ""),
              "probability_of_go_se is sqrt(p (1 - p) / n), the independent-sampling formula (scrambled Sobol "
              "points usually do better; not shown here for this case); probability_of_go_ci95 is Wilson's score "
              "interval"]
