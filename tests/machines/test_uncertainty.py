@@ -105,3 +105,16 @@ def test_inputs_are_truncated_to_their_valid_ranges_not_redrawn_whole():
     assert r.redraws < 0.25 * 256
     u = next(x for x in uncertain_inputs(snow) if x.name == "p_w[1]")
     assert np.std(p1) == pytest.approx(u.se, rel=0.1) and np.mean(p1) == pytest.approx(u.value, abs=0.15 * u.se)
+
+
+def test_quantile_intervals_cover_the_true_quantile():
+    """The distribution-free intervals of the 5, 50 and 95 % quantiles cover the standard normal's (-1.645, 0,
+    1.645) in at least 92 % of 400 samples of 21, 102 and 256 draws (nominal 95 %; the binomial ranks make them
+    conservative, and an end 21 draws cannot bound is infinite)."""
+    from snowwheel.machines.uncertainty import _quantile_ci
+    rng = np.random.default_rng(0)
+    for n in (21, 102, 256):
+        for q in (0.05, 0.5, 0.95):
+            hits = [lo <= norm.ppf(q) <= hi for _, lo, hi in (_quantile_ci(rng.standard_normal(n), q)
+                                                            for _ in range(400))]
+            assert np.mean(hits) >= 0.92, (n, q, np.mean(hits))

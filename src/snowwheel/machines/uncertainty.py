@@ -97,7 +97,8 @@ class DriveUncertainty:
 def _quantile_ci(x: np.ndarray, q: float) -> tuple[float, float, float]:
     """The q quantile of ``x`` (linear interpolation) and its distribution-free 95 % interval: the order
     statistics at the binomial(n, q) 2.5 and 97.5 % ranks (e.g. Conover 1999, Practical Nonparametric Statistics,
-    3rd ed., section 3.2)."""
+    3rd ed., section 3.2); an end the sample cannot bound (the rank falls below the smallest or above the largest
+    draw, e.g. a 5 % quantile of 21 draws, all above it with probability 0.95^21 = 0.34) is -inf or +inf."""
     from scipy.stats import binom
     xs = np.sort(x)
     n = xs.size
@@ -105,7 +106,8 @@ def _quantile_ci(x: np.ndarray, q: float) -> tuple[float, float, float]:
         return math.nan, math.nan, math.nan
     lo = int(binom.ppf(0.025, n, q))
     hi = int(binom.ppf(0.975, n, q))
-    return float(np.quantile(xs, q)), float(xs[max(lo - 1, 0)]), float(xs[min(hi, n - 1)])
+    return (float(np.quantile(xs, q)), -math.inf if lo < 1 else float(xs[lo - 1]),
+            math.inf if hi >= n else float(xs[hi]))
 
 
 def _wilson(p: float, n: int, z: float = 1.959964) -> tuple[float, float]:
