@@ -118,3 +118,18 @@ def test_quantile_intervals_cover_the_true_quantile():
             hits = [lo <= norm.ppf(q) <= hi for _, lo, hi in (_quantile_ci(rng.standard_normal(n), q)
                                                             for _ in range(400))]
             assert np.mean(hits) >= 0.92, (n, q, np.mean(hits))
+
+
+def test_drive_with_the_machine_s_own_tyres_is_the_same_answer():
+    """``drive(..., tyres=)`` with the machine's own tyres is drive without them, number for number; a tyre list
+    of the wrong length is one line naming tyres."""
+    from snowwheel.errors import InputError
+    from snowwheel.machines import drive, resolve_machine
+    from snowwheel.tyre.tyre import resolve_tyre
+    m = resolve_machine("forwarder-8w")
+    own = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
+    a = drive(m, snow="M3", depth=0.3).to_dict()
+    b = drive(m, snow="M3", depth=0.3, tyres=own).to_dict()
+    assert a == b and a["verdict"] == "go"
+    with pytest.raises(InputError, match="tyres"):
+        drive(m, snow="M3", depth=0.3, tyres=own[:1])

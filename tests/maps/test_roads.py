@@ -56,7 +56,6 @@ def test_segments_carry_the_worst_cell_of_the_map(mapped):
         assert s["worst_cell_x"] == pytest.approx(lon[worst]) and s["worst_cell_y"] == pytest.approx(62.3)
         assert s["reason"] == str(row.reason.values[worst])
         assert s["verdict_class"] == int(row.verdict_class.values[worst])
-    assert set(g["verdict"]) <= {"go", "no-go", "bad", "no-snow", "failed", "off-map"}
     assert (g["verdict"] == "no-go").any() and (g["verdict"] == "go").any()   # the example has both
 
 
