@@ -1,10 +1,12 @@
 """Property grid over the built-in machines x estimated snows x depths x slopes (issue 23, "Must show"): no
 verdict inversion in slope (uphill: a no-go implies no-go on every steeper slope; downhill: sliding at a descent
 implies sliding on every steeper one), no driven axle pulling more than tan 32 deg times its load (the cited
-bound, Diamond & Bader 1955). The depth inversions and the spare pull's jumps between neighbours are counted
-(``python tests/machines/test_properties.py`` prints them; docs/machines.md gives today's counts): the verdict is
-monotone in depth only where the force model is, which its jumps (theta_tau between shear-failure windows) do
-not guarantee."""
+bound, Diamond & Bader 1955); no depth inversion of a mobility no-go (a no-go other than "slides" with a go
+in deeper snow, same slope). A descent that slides in shallow snow and is held in deeper snow is counted apart
+("held deeper"), not as an inversion: the snow's motion resistance opposes the motion on a descent too, so it
+grows with depth on the braking side of the balance (docs/machines.md, "The verdict"). The spare pull's jumps
+between neighbours are counted (``python tests/machines/test_properties.py`` prints them and every count;
+docs/machines.md gives today's)."""
 import math
 import sys
 import warnings
@@ -44,8 +46,9 @@ def grid(machines=MACHINES, snows=SNOWS, depths=DEPTHS, slopes=SLOPES):
 
 
 def inversions(res):
-    """(slope inversions uphill, descent inversions, depth inversions, axles over the bound, cases answered)."""
-    up = down = deep = over = answered = 0
+    """(slope inversions uphill, descent inversions, depth inversions of a mobility no-go, axles over the bound,
+    cases answered, slides held deeper: a "slides" no-go with a go in deeper snow, same slope)."""
+    up = down = deep = over = answered = held = 0
     keys = sorted(res, key=lambda k: (k[0], k[1], k[2], k[3]))
     for k in keys:
         r = res[k]
@@ -69,16 +72,38 @@ def inversions(res):
         for h2 in DEPTHS:
             o = res.get((m, s, h2, g))
             if h2 > h and o is not None and not isinstance(o, str) and o.verdict == "go":
-                deep += 1
-    return up, down, deep, over, answered
+                if r.limit == "slides":
+                    held += 1
+                else:
+                    deep += 1
+    return up, down, deep, over, answered, held
 
 
 @pytest.mark.slow
 def test_no_inversion_in_slope_and_no_axle_beyond_the_bound():
     res = grid(machines=("forwarder-8w", "light-4x4"), snows=SNOWS[:3], depths=(0.2, 0.45, 0.8))
-    up, down, _deep, over, answered = inversions(res)
+    up, down, deep, over, answered, _held = inversions(res)
     assert answered >= 0.8 * len(res)
-    assert up == 0 and down == 0 and over == 0
+    assert up == 0 and down == 0 and over == 0 and deep == 0
+
+
+def test_no_depth_inversion_and_a_descent_held_by_deeper_snow():
+    # the farm-tractor-trailer (tractor axles braked, trailer axles free-rolling) on a 20 % descent in
+    # estimated 120 kg/m3 dry snow slides at 0.05 and 0.2 m and is held at 0.45 m (the grid's two former
+    # "depth inversions"): the trailer's motion resistance grows with depth (the towed model's, unchanged)
+    # and on a descent it brakes; the tractor's braking traction barely changes. No mobility no-go inverts.
+    res = grid(machines=("farm-tractor-trailer",), snows=((120.0, "dry"),), depths=(0.05, 0.2, 0.45, 0.8),
+               slopes=(-20.0, 0.0, 25.0))
+    up, down, deep, over, answered, held = inversions(res)
+    assert answered == len(res)
+    assert up == 0 and down == 0 and over == 0 and deep == 0
+    shallow, deeper = res[("farm-tractor-trailer", (120.0, "dry"), 0.05, -20.0)], \
+        res[("farm-tractor-trailer", (120.0, "dry"), 0.45, -20.0)]
+    assert (shallow.verdict, shallow.limit, deeper.verdict) == ("no-go", "slides", "go")
+    assert held == 2
+    # the holding force is resistance: the towed trailer axles resist more in deeper snow
+    trailer = lambda r: sum(a.motion_resistance for a in r.axles if not a.driven)  # axles: wheels together
+    assert trailer(deeper) > 2.0 * trailer(shallow)
 
 
 @pytest.mark.slow
@@ -122,10 +147,11 @@ if __name__ == "__main__":  # the counts of docs/machines.md
     snows = ((120.0, "dry"), (250.0, "dry"), (550.0, "wet"))
     res = grid(machines=machines, snows=snows)
     print(f"machines {machines}, snows {snows}, depths {DEPTHS}, slopes {SLOPES}")
-    up, down, deep, over, answered = inversions(res)
+    up, down, deep, over, answered, held = inversions(res)
     fails = sum(isinstance(r, str) for r in res.values())
     print(f"cases {len(res)}, answered {answered}, failed {fails}; inversions: uphill {up}, descent {down}, "
-          f"depth {deep}; axles beyond tan 32 deg: {over}; {time.time() - t:.0f} s", flush=True)
+          f"depth {deep}; slides held deeper {held}; axles beyond tan 32 deg: {over}; {time.time() - t:.0f} s",
+          flush=True)
     depths = [0.1 + 0.037 * k for k in range(20)]
     for m in ("forwarder-8w", "light-4x4"):
         n, bad = _jumps(m, 197.0, "dry", depths)
