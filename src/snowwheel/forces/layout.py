@@ -30,7 +30,13 @@ P_KSH = 24       # shear deformation modulus K (Janosi-Hanamoto) or K_w (Oida), 
 P_KRES = 25      # Oida's residual ratio K_r, -
 P_LUG = 26       # lug hold at driving slip (docs/traction.md "Lug hold"): 1.0 the compaction at i > 0 as at i = 0,
                  # 0.0 Eq. 26-48 at the slip itself (as printed)
-N_PARAM = 27
+P_RHOIN = 27     # density of the snow this pass starts on, kg/m3 (docs/model.md "Mass in the track": the snow's on
+                 # virgin snow, the last pass's density_after in its rut)
+P_DRULE = 28     # share of the snow's mass a pass on virgin snow pushes out sideways (Eq. 32's plate-size term at the
+                 # tyre's loading surface, solver.pack.displaced_share_rule), -
+P_NATURAL = 29   # 1.0: a natural snow, its pressure bounded by the compaction limit (forces.compression.column_stiffening);
+                 # 0.0: Eq. 39 as the dissertation fits it on its lab snows
+N_PARAM = 30
 # layered snow (forces.layered, docs/model.md "Layered snow"), only where prm is longer than N_PARAM:
 P_NLAYER = N_PARAM        # number of layers n (2 or more: the series law replaces Eq. 39's one snow)
 P_LAYER0 = N_PARAM + 1    # then per layer j, top down, at P_LAYER0 + N_LAYER_SLOTS j: w_j, p_w,j (Pa), A_j

@@ -52,6 +52,10 @@ class SnowType:
     """Average grain dimension, m (metadata)."""
     description: str = ""
     """Free text."""
+    natural: bool = False
+    """A natural snow (snowpack.estimate_snow): its compression (Eq. 39) is bounded by the compaction limit
+    (materials.compaction, Richmond 1995's final density; docs/model.md "Mass in the track"). False: Eq. 39 as
+    the dissertation fits it on its processed lab snows (Eq. 38's whole-length asymptote)."""
     provenance: dict[str, Any] = field(default_factory=dict, compare=False)
     """Where the values came from (tables, fits, standard errors)."""
 
@@ -90,7 +94,7 @@ class SnowType:
         d = dict(d)
         known = {"description", "density", "water_content", "temperature", "grain_size", "plate_radii",
                  "plate_test_depth", "p_w", "z_w", "p_w_se", "z_w_se", "shear", "friction", "flow",
-                 "provenance", "name"}
+                 "provenance", "name", "natural"}
         unknown = sorted(set(d) - known)
         if unknown:
             raise InputError(unknown[0], d[unknown[0]], "one of the snow fields " + ", ".join(sorted(known)), source)
@@ -118,7 +122,8 @@ class SnowType:
             return cls(name=str(d.get("name", name)), density=d["density"], water_content=d["water_content"],
                        pressure_sinkage=ps, shear=shear, friction=friction, flow=flow,
                        temperature=d.get("temperature"), grain_size=d.get("grain_size"),
-                       description=d.get("description", ""), provenance=prov)
+                       description=d.get("description", ""), natural=_flag(d.get("natural", False), source),
+                       provenance=prov)
         except InputError as exc:
             if source and exc.source is None:
                 raise InputError(exc.field, exc.value, exc.allowed, source) from None
@@ -136,6 +141,8 @@ class SnowType:
             d["temperature"] = self.temperature
         if self.grain_size is not None:
             d["grain_size"] = self.grain_size
+        if self.natural:
+            d["natural"] = True
         if self.friction is not None:
             d["friction"] = {k: v for k, v in self.friction.__dict__.items() if v is not None}
         d["flow"] = {k: v for k, v in self.flow.__dict__.items() if v is not None}
@@ -156,6 +163,13 @@ class SnowType:
     def to_toml(self, path: str | os.PathLike) -> Path:
         """Write this snow atomically (temporary file, then rename)."""
         return write_text_atomic(path, tomli_w.dumps(self.to_dict()))
+
+
+def _flag(value, source) -> bool:
+    """A snow file's ``natural``: true or false."""
+    if not isinstance(value, bool):
+        raise InputError("natural", value, "true or false (a natural snow bounded by its compaction limit)", source)
+    return value
 
 
 def _tomlable(obj):

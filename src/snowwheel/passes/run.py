@@ -38,6 +38,13 @@ class SnowState:
     layers: tuple = ()
     """A layered snow cover's state per layer, top down (passes.layers.LayerState; their thicknesses and
     compressions sum to depth and carried_compression); () for one snow."""
+    density: float | None = None
+    """Density of the snow the pass starts on, kg/m3 (the last pass's density_after); None: the snow's own
+    (virgin snow, or a layered cover's mean)."""
+
+    def __post_init__(self):
+        if self.density is not None:
+            check_range("density", self.density, 0.0, 917.0, lo_open=True, unit="kg/m3 (at most ice)")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -122,6 +129,20 @@ class PassResult:
     """Snow depth at the start of the pass, m."""
     carried_in: float
     """s_cop at the start of the pass, m."""
+    compaction_pressure: float = math.nan
+    """Pressure that compacted the snow left under the wheel: Eq. 39 for the column under the lowest point, or
+    the held p(theta_tau) where the snow failed in shear before it (the smaller), Pa (docs/model.md "Mass in the
+    track")."""
+    compaction_limit: float = math.nan
+    """Densest snow the pass can leave at that pressure (Richmond 1995's final density, continuous; at least
+    the density the pass found, at most ice), kg/m3."""
+    density_after: float = math.nan
+    """Density of the snow left under the wheel, kg/m3 (at most compaction_limit); the next pass starts on it."""
+    compacted_layer: float = math.nan
+    """Length of the snow left under the wheel (s_sf), m."""
+    displaced_share: float = math.nan
+    """Share of the mass of snow the pass found that it pushed out of the track (forwards in the flow region or
+    sideways), 0-1: mass in = density in x depth, mass kept = density_after x compacted_layer."""
     rut_depth: float = math.nan
     """Rut depth below the original snow surface after this pass (initial depth - s_sf), m."""
     reason: str = ""
@@ -174,7 +195,11 @@ class PassResult:
                 "flow_resistance_share": self.flow_resistance_share, "flow_sector_rad": self.flow_sector,
                 "compressive_sector_rad": self.compressive_sector, "ground_force_N": self.ground_force,
                 "residual_force_N": self.residual_force, "residual_torque_Nm": self.residual_torque,
-                "iterations": self.iterations, "rut_depth_m": self.rut_depth, "reason": self.reason,
+                "iterations": self.iterations, "rut_depth_m": self.rut_depth,
+                "compaction_pressure_Pa": self.compaction_pressure,
+                "compaction_limit_kg_m3": self.compaction_limit, "density_after_kg_m3": self.density_after,
+                "compacted_layer_m": self.compacted_layer, "displaced_share": self.displaced_share,
+                "reason": self.reason,
                 "flags": list(self.flags), "discontinuity": self.discontinuity or None}
 
     @property
@@ -192,7 +217,7 @@ class PassResult:
     def next_state(self) -> SnowState:
         """The snow this pass leaves for the next one."""
         return SnowState(depth=self.next_depth, carried_compression=self.carried_compression,
-                         pass_number=self.pass_number + 1, layers=self.layers)
+                         pass_number=self.pass_number + 1, layers=self.layers, density=self.density_after)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -360,6 +385,8 @@ def _solve_packed(prm: np.ndarray, table: np.ndarray, *, tyre: Tyre, load: float
     prm[Lay.P_DEPTH] = state.depth
     prm[Lay.P_SCOP] = state.carried_compression
     prm[Lay.P_FIRST] = Ch.first_pass_flag(state.pass_number, state.carried_compression)
+    if state.density is not None:
+        prm[Lay.P_RHOIN] = state.density
     R = options.rule_for(prm[Lay.P_FIRST])
     result = np.zeros(5)
     diag = np.zeros(8)

@@ -24,15 +24,9 @@ import math
 from dataclasses import dataclass, field
 
 from .._validate import check_range
-
-# Richmond 1995 (CRREL Report 95-7) p. 4, the rho_f list under Eq. 1: (p_max lower bound, rho_f).
-# A bound is exclusive ("for p_max > 210 kPa"); the first entry holds for p_max <= 210 kPa.
-FINAL_DENSITY_STEPS: tuple[tuple[float, float], ...] = (
-    (0.0, 500.0),
-    (210.0e3, 550.0),
-    (350.0e3, 600.0),
-    (700.0e3, 650.0),
-)
+# Richmond 1995 (CRREL Report 95-7) p. 4, the rho_f list under Eq. 1: (p_max lower bound, rho_f); kept in
+# materials.compaction, whose continuous compaction limit bounds the model's natural snows
+from ..materials.compaction import FINAL_DENSITY_STEPS
 
 # Blaisdell et al. 1990 Eq. A7 as the dissertation evaluates it (Table 14 caption): rho_f = 500 kg/m3.
 BLAISDELL_FINAL_DENSITY = 500.0  # kg/m3

@@ -294,4 +294,5 @@ def estimate_snow(*, density: float | str | None = None, density_fork: float | s
     }
     desc = f"estimated from a snow pit: {grain}, {rho:.0f} kg/m3, {100 * w:.1f} %wgt liquid water"
     return SnowType(name=name, density=rho, water_content=w, pressure_sinkage=ps, shear=shear, friction=friction,
-                    flow=GeneralFlowResistance(), temperature=t_k, grain_size=gs, description=desc, provenance=prov)
+                    flow=GeneralFlowResistance(), temperature=t_k, grain_size=gs, description=desc, natural=True,
+                    provenance=prov)

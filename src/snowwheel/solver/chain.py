@@ -12,8 +12,10 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import (N_OUT, O_FF, O_FY, O_FZ, O_SCOTAU, O_T, O_THCS, O_THMAX, O_THTAU, P_DEPTH, P_FIRST,
-                             P_LOAD, P_SCOP)
+from ..forces.compression import bounded_pressure, compaction_limit_at, compression_pressure
+from ..forces.layered import is_layered, layered_pressure
+from ..forces.layout import (N_OUT, O_FF, O_FY, O_FZ, O_PTAU, O_SCOTAU, O_T, O_THCS, O_THMAX, O_THTAU, P_DEPTH,
+                             P_DRULE, P_FIRST, P_LOAD, P_PW, P_RHOIN, P_SCOP, P_ZR)
 from .equilibrium import (GROUND, GROUND_HELD, GROUND_TORQUE_JUMP, OK, SNOW_LOAD_JUMP, SNOW_TORQUE_JUMP,
                           entry_from_sinkage, solve_pass_kernel)
 
@@ -101,8 +103,53 @@ FIELDS = ("entry_angle", "compression_start_angle", "shear_limit_angle", "traili
           "final_length", "next_depth", "carried_compression", "vertical_force", "horizontal_force", "torque",
           "motion_resistance", "motion_resistance_coefficient", "flow_resistance_share", "flow_sector",
           "compressive_sector", "ground_force", "residual_force", "residual_torque", "iterations", "depth",
-          "carried_in")
+          "carried_in", "compaction_pressure", "compaction_limit", "density_after", "compacted_layer",
+          "displaced_share")
 N_FIELDS = len(FIELDS)
+F_DENSITY_AFTER = FIELDS.index("density_after")
+
+
+@kernel
+def column_pressure(s_co, s_coi, s_sf, prm):
+    """Eq. 39 (or the layers' series law) for compression s_co of a column of initial length s_coi, a natural
+    snow at least the stiffening of its kept snow at length s_sf (forces.compression.bounded_pressure), Pa."""
+    if is_layered(prm):
+        return layered_pressure(s_co, s_coi, prm)
+    return bounded_pressure(compression_pressure(s_co, s_coi, prm[P_PW], prm[P_ZR]), s_sf, prm)
+
+
+@kernel
+def mass_in_track(z, depth, s_cop, out_row, prm, f):
+    """The snow a pass leaves in the track and what it pushes out (docs/model.md "Mass in the track") into
+    f[0:5]: the pass's compaction pressure (Pa), the compaction limit there (kg/m3), the density of the snow
+    left (kg/m3), its length s_sf (m) and the displaced share of the mass the pass found, -.
+
+    The compaction pressure is the pressure on the snow left under the lowest point: Eq. 39 for the column
+    there (compressed by s_cop + z of its initial depth + s_cop), the held pressure where the snow failed in
+    shear before (the smaller of the two; a natural snow's both at least its stiffening at s_sf). The pass
+    found rho_in depth of snow (kg/m2); the share prm[P_DRULE] of it leaves sideways on virgin snow
+    (solver.pack.displaced_share_rule), the rest stays at least as dense as it was and at most as dense as the
+    compaction limit (materials.compaction); what the compression leaves no room for is pushed out of the
+    track too (forwards in the flow region or sideways)."""
+    rho_in = prm[P_RHOIN]
+    s_sf = max(depth - z, 0.0)
+    total = depth + s_cop
+    p = column_pressure(min(s_cop + z, total), total, s_sf, prm)
+    if out_row[O_THTAU] < out_row[O_THMAX]:  # failed in shear before: the held pressure
+        held = bounded_pressure(out_row[O_PTAU], s_sf, prm)
+        if held < p:
+            p = held
+    limit = compaction_limit_at(p, rho_in)
+    mass = rho_in * depth
+    rule = prm[P_DRULE] if prm[P_FIRST] > 0.5 else 0.0
+    rho = limit
+    if s_sf > 0.0:
+        rho = min(max(mass * (1.0 - rule) / s_sf, rho_in), limit)
+    f[0] = p
+    f[1] = limit
+    f[2] = rho
+    f[3] = s_sf
+    f[4] = min(max(1.0 - rho * s_sf / mass, 0.0), 1.0)
 
 
 @kernel
@@ -152,6 +199,7 @@ def pass_fields(res_row, out_row, prm, load, bare_coefficient, diff_b, f):
     f[20] = res_row[R_EVALS]
     f[21] = depth
     f[22] = res_row[R_SCOP]
+    mass_in_track(z, depth, res_row[R_SCOP], out_row, prm, f[23:28])
     return True
 
 
@@ -218,6 +266,7 @@ def solve_chain_kernel(prm, table, fx, fw, fq, gx, gw, gq, rtol, diff_b, bare_co
         diff = depth_adjustment_present(depth, s_sf, diff_b)
         depth = next_snow_depth(s_sf, diff)
         s_cop = carried_compression(outs[k, O_SCOTAU], diff)
+        prm[P_RHOIN] = fields[k, F_DENSITY_AFTER]  # the next pass starts on the snow this one left
         slip = SECOND_SLIP_RATIO * result[1] if k == 0 else result[1]
     return n
 

@@ -5,6 +5,8 @@ import numpy as np
 
 from ..forces import layout as Lay
 from ..forces.quadrature import DEFAULT_ORDER, Rule
+from ..materials.compaction import LIMIT_KNOTS
+from ..materials.pressure_sinkage import k_z_from_plates
 from ..materials.snow import SnowType
 from ..tyre.tyre import Tyre
 
@@ -48,7 +50,29 @@ def pack_parameters(*, snow: SnowType, tyre: Tyre, load: float, speed: float, de
     prm[Lay.P_LOAD] = load
     prm[Lay.P_TLIM] = TRACTION_LIMITS[traction_limit]
     prm[Lay.P_LUG] = 1.0 if lug_hold else 0.0
+    share = displaced_share_rule(snow, tyre)
+    prm[Lay.P_RHOIN] = snow.density
+    prm[Lay.P_DRULE] = share
+    prm[Lay.P_NATURAL] = 1.0 if snow.natural else 0.0
     return prm, table
+
+
+def displaced_share_rule(snow: SnowType, tyre: Tyre) -> float:
+    """Share of the snow's mass that a pass on virgin snow pushes out of the track sideways, -: Eq. 32's
+    plate-size term carried to the tyre's loading surface (docs/model.md "Mass in the track").
+
+    Eq. 32 (with Eq. 33, 36-37) splits a plate's sinkage asymptote per unit depth into k_z1 (an unbounded
+    plate: the snow compressed in place) and k_z2 / r_p (what a plate of radius r_p sinks more: the snow
+    pushed out past its edge). Carried to a plate of the tyre's loading_radius R, the snow pushed out is
+    k_z2 / R of the column's length at the density it is compacted to, at least the compaction limit's
+    lowest value (500 kg/m3, Richmond 1995) or the snow's own: share = (k_z2 / R) max(500, rho) / rho,
+    at most 1, none where k_z2 <= 0."""
+    ps = snow.pressure_sinkage
+    k2 = k_z_from_plates(*ps.plate_radii, *ps.rel)[1]
+    radius = tyre.loading_radius
+    if k2 <= 0.0 or radius <= 0.0:
+        return 0.0
+    return min(1.0, k2 / radius * max(LIMIT_KNOTS[0][1], snow.density) / snow.density)
 
 
 def _snow_parts(snow: SnowType) -> tuple:
@@ -83,6 +107,9 @@ def pack_layers(prm: np.ndarray, *, thicknesses, snows) -> np.ndarray:
     out = np.zeros(Lay.P_LAYER0 + Lay.N_LAYER_SLOTS * len(thicknesses))
     out[:prm.shape[0]] = prm
     out[Lay.P_NLAYER] = len(thicknesses)
+    # the mass in the track: the cover's mean density; the series law is not bounded by the compaction limit
+    out[Lay.P_RHOIN] = sum(h * s.density for h, s in zip(thicknesses, snows)) / total
+    out[Lay.P_NATURAL] = 0.0
     for j, (h, s) in enumerate(zip(thicknesses, snows)):
         k = Lay.P_LAYER0 + Lay.N_LAYER_SLOTS * j
         pcoef, zratio = _snow_parts(s)[:2]

@@ -49,6 +49,16 @@ PASS_FIELDS: tuple[Field, ...] = (
     Field(attr="carried_in", var="carried_in_m", units="m", description="carried compression s_cop at the start of the pass"),
     Field(attr="rut_depth", var="rut_depth_m", units="m",
           description="rut depth below the original snow surface after the pass"),
+    Field(attr="compaction_pressure", var="compaction_pressure_Pa", units="Pa",
+          description="pressure that compacted the snow left under the wheel"),
+    Field(attr="compaction_limit", var="compaction_limit_kg_m3", units="kg m-3",
+          description="densest snow the pass can leave at that pressure (Richmond 1995, continuous)"),
+    Field(attr="density_after", var="density_after_kg_m3", units="kg m-3",
+          description="density of the snow left under the wheel"),
+    Field(attr="compacted_layer", var="compacted_layer_m", units="m",
+          description="length of the snow left under the wheel"),
+    Field(attr="displaced_share", var="displaced_share", units="1",
+          description="share of the snow's mass the pass pushed out of the track"),
 )
 
 REGIMES: tuple[str, ...] = ("", "snow", "ground", "immobilized")

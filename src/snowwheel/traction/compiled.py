@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import O_FY, O_FZ, O_THCS, O_THTAU, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD, P_SCOP
+from ..forces.layout import O_FY, O_FZ, O_THCS, O_THTAU, P_DEPTH, P_FIRST, P_LOAD, P_R, P_RD, P_RHOIN, P_SCOP
 from ..forces.resultants import evaluate
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
@@ -311,8 +311,8 @@ def machine_at_slip(prms, table, fx, fw, fq, gx, gw, gq, rtol, ftol, slip, drive
     """A machine's axles front to rear at driveline slip i; returns (axles attempted, net pull Sum wheels F_y, N).
 
     prms (axles x P): each axle's packed pass (its tyre, load, snow), whose depth, s_cop and first-pass flag
-    are set here. prev[k]: the axle ahead of k on its track (-1: k starts its track on start[k] = (depth,
-    s_cop, pass number)). Driven axles (driven[k]) by driven_at_slip from guess[k] / powers[k] (the share of
+    are set here, and the density of the snow it starts on (P_RHOIN). prev[k]: the axle ahead of k on its
+    track (-1: k starts its track on start[k] = (depth, s_cop, pass number[, density])). Driven axles (driven[k]) by driven_at_slip from guess[k] / powers[k] (the share of
     the deepest sinkage and the local power of a neighbouring solve, updated here) to |F_z - W| <= ftol W,
     towed ones by the towed solver from its default start (as passes.run.solve_pass); fixed[k]: a towed axle
     whose rows hold its pass already (a track without a driven axle ahead: the same at every slip). Per axle out: res (N_RES: z, slip,
@@ -338,10 +338,13 @@ def machine_at_slip(prms, table, fx, fw, fq, gx, gw, gq, rtol, ftol, slip, drive
             depth = fields[j, 7]
             s_cop = fields[j, 8]
             pass_number = res[j, R_PASS] + 1.0
+            prm[P_RHOIN] = fields[j, Ch.F_DENSITY_AFTER]  # the snow the axle ahead left
         else:
             depth = start[k, 0]
             s_cop = start[k, 1]
             pass_number = start[k, 2]
+            if start.shape[1] > 3:
+                prm[P_RHOIN] = start[k, 3]  # the track's density where an earlier machine pass left it
         res[k, R_PASS] = pass_number
         res[k, Ch.R_DEPTH] = depth
         res[k, Ch.R_SCOP] = s_cop

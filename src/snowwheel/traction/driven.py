@@ -109,11 +109,20 @@ class DrivenResult:
     discontinuity: bool = False
     """True where F_z(z) jumps across W at this slip: the wheel sits at the jump, on the side where the snow
     carries the load (docs/model.md E3), and vertical_force exceeds the load by the jump's step."""
+    compaction_limit: float = math.nan
+    """Densest snow the pass can leave at its compaction pressure, kg/m3 (passes.run.PassResult)."""
+    density_after: float = math.nan
+    """Density of the snow left under the wheel, kg/m3 (at most compaction_limit)."""
+    displaced_share: float = math.nan
+    """Share of the snow's mass the pass pushed out of the track, 0-1 (docs/model.md "Mass in the track")."""
+    compaction_pressure: float = math.nan
+    """Pressure that compacted the snow left under the wheel, Pa."""
 
     def next_state(self) -> SnowState:
         """The snow this wheel leaves for the next one in its rut."""
         return SnowState(depth=self.next_depth, carried_compression=self.carried_compression,
-                         pass_number=self.pass_number + 1)
+                         pass_number=self.pass_number + 1,
+                         density=self.density_after if math.isfinite(self.density_after) else None)
 
     def to_json(self) -> dict:
         """Plain JSON record; NaN (meaningless in an immobilized pass) as null."""
@@ -123,6 +132,9 @@ class DrivenResult:
              "gross_traction_N": self.gross_traction, "motion_resistance_N": self.motion_resistance,
              "tractive_efficiency": self.tractive_efficiency, "final_length_m": self.final_length,
              "next_depth_m": self.next_depth, "carried_compression_m": self.carried_compression,
+             "compacted_layer_m": self.final_length, "density_after_kg_m3": self.density_after,
+             "compaction_limit_kg_m3": self.compaction_limit, "compaction_pressure_Pa": self.compaction_pressure,
+             "displaced_share": self.displaced_share,
              "depth_m": self.depth, "pass": self.pass_number, "evaluations": self.evaluations}
         return {k: _json_number(v) for k, v in d.items()}
 
@@ -152,6 +164,8 @@ class _Pass:
         self.prm, self.table = pack_parameters(snow=snow, tyre=tyre, load=load, speed=speed, depth=state.depth,
                                                carried_compression=state.carried_compression, first_pass=True)
         self.prm[Lay.P_FIRST] = Ch.first_pass_flag(state.pass_number, state.carried_compression)
+        if state.density is not None:
+            self.prm[Lay.P_RHOIN] = state.density
         self.rule = options.rule_for(self.prm[Lay.P_FIRST])
         self.out = np.zeros(Lay.N_OUT)
         self.count = 0
@@ -294,7 +308,9 @@ def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z
                         carried_compression=f["carried_compression"], depth=state.depth,
                         pass_number=state.pass_number, evaluations=ps.count,
                         components={**_components(out), "ground_Fy_N": g_pull, "ground_torque_Nm": g_torque},
-                        discontinuity=discontinuity)
+                        discontinuity=discontinuity, compaction_limit=f["compaction_limit"],
+                        density_after=f["density_after"], displaced_share=f["displaced_share"],
+                        compaction_pressure=f["compaction_pressure"])
 
 
 def _components(out: np.ndarray) -> dict:

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._jit import leaf_kernel
 from ..forces.compression import shear_strength
+from ..tyre.geometry import footprint_length
 from ..tyre.tyre import Tyre
 
 _DATA = Path(__file__).with_name("data") / "ground.toml"
@@ -67,12 +68,6 @@ def _ratios(slip, bn, c1, c2, c3, c5):
 
 N_GROUND = 7
 """Length of ground_parameters' vector: (CI b d (1 + 5 delta/h) / (1 + 3 b/d), c1, c2, c3, c5, r_0, b l_g)."""
-
-
-def footprint_length(radius: float, deflected_radius: float) -> float:
-    """Wong, Theory of Ground Vehicles, contact length on a hard surface: l_g = 2 sqrt(2 r delta - delta^2), m."""
-    delta = max(radius - deflected_radius, 0.0)
-    return 2.0 * math.sqrt(max(2.0 * radius * delta - delta * delta, 0.0))
 
 
 def ground_parameters(tyre: Tyre, g: GroundTraction = FROZEN_SOIL) -> tuple[float, ...]:

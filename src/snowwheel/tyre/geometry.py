@@ -83,3 +83,9 @@ def deformed_a_axis(a, p_da, d_R):
 def deformed_b_axis(b, p_db, d_R):
     """Eq. 16: b_dR = b - p_db d_R, not below 0 (a flattened section; docs/tyres.md), m."""
     return max(b - p_db * d_R, 0.0)
+
+
+def footprint_length(radius: float, deflected_radius: float) -> float:
+    """Wong, Theory of Ground Vehicles, contact length on a hard surface: l_g = 2 sqrt(2 r delta - delta^2), m."""
+    delta = max(radius - deflected_radius, 0.0)
+    return 2.0 * math.sqrt(max(2.0 * radius * delta - delta * delta, 0.0))

@@ -11,6 +11,7 @@ from .._validate import check_range
 from .._files import load_package_tables, read_named_table, write_text_atomic
 from ..errors import InputError
 from ..materials.catalogue import _Catalogue
+from .geometry import footprint_length
 
 
 def lug_weighted_radius(deflected_radius: float, mean_trailing_angle: float) -> float:
@@ -104,6 +105,14 @@ class Tyre:
     def deflection(self) -> float:
         """Tyre deflection d_t = r - r_d, m."""
         return self.radius - self.deflected_radius
+
+    @property
+    def loading_radius(self) -> float:
+        """Radius of the plate equivalent to the tyre's loading surface for Eq. 32's plate-size term, m: 2 A / P
+        of its footprint on a hard surface (the width 2a by Wong's contact length, tyre.geometry.footprint_length), as a circular plate of radius r has 2 A / P = r (docs/model.md "Mass in the track")."""
+        w = 2.0 * self.ellipse_a
+        length = footprint_length(self.radius, self.deflected_radius)
+        return w * length / (w + length) if length > 0.0 else 0.0
 
     @property
     def deformed_radius_over_lugs(self) -> float:
