@@ -7,8 +7,14 @@ import pytest
 import snowwheel as sw
 from snowwheel.contact.width import friction_width, friction_width_closed
 from snowwheel.forces import layout as L
-from snowwheel.forces import resultants as RS
+from snowwheel.forces.breakpoints import N_DETECT, N_SCAN_COLUMNS, compression_start_angle, shear_limit_angle
+from snowwheel.forces.local_pressure import pressure_fast, pressure_fast_at, pressure_from_state, shear_residual_fast
 from snowwheel.forces.quadrature import FIRST_PASS_ORDER
+from snowwheel.forces.resultants import evaluate
+from snowwheel.forces.segments import arc_length, hermite_arc
+from snowwheel.forces.state import contact_geometry, delta_at, fast_state, local_state
+from snowwheel.forces.switches import width_at, width_parts
+from snowwheel.forces.tolerances import ANGLE_TOL, DX, KINK_TOL, RW, RX
 from snowwheel.solver.equilibrium import entry_from_sinkage
 from snowwheel.solver.pack import pack_parameters, rule as quadrature_rule
 
@@ -22,7 +28,7 @@ def _case(rng, first):
                              speed=0.42, depth=depth, carried_compression=0.0 if first else 0.1, first_pass=first)
     z = rng.uniform(0.05, 1.0) * min(depth, prm[L.P_RD])
     geo = np.empty(L.N_GEO)
-    assert RS.contact_geometry(entry_from_sinkage(z, prm), prm, geo)
+    assert contact_geometry(entry_from_sinkage(z, prm), prm, geo)
     return prm, geo, rng.uniform(-0.2, 0.1)
 
 
@@ -32,12 +38,12 @@ def test_fast_state_equals_the_equation_functions(first):
     for _ in range(40):
         prm, geo, slip = _case(rng, first)
         for theta in np.linspace(geo[0], geo[1] + 0.2, 37):
-            r_R, dr, dy, dz, alpha, beta, delta, z_iR = RS.local_state(theta, slip, prm, geo)
-            f = RS.fast_state(theta, slip, prm, geo)
+            r_R, dr, dy, dz, alpha, beta, delta, z_iR = local_state(theta, slip, prm, geo)
+            f = fast_state(theta, slip, prm, geo)
             want = (r_R, math.hypot(dy, dz), math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta),
                     math.sin(delta), math.cos(delta), z_iR, math.sin(theta), math.cos(theta))
             assert f == pytest.approx(want, rel=TOL, abs=TOL)
-            assert RS.delta_at(theta, slip, prm, geo) == pytest.approx(delta, abs=TOL)
+            assert delta_at(theta, slip, prm, geo) == pytest.approx(delta, abs=TOL)
 
 
 def test_pressure_and_width_forms_equal_the_equation_functions():
@@ -46,14 +52,14 @@ def test_pressure_and_width_forms_equal_the_equation_functions():
     for _ in range(40):
         prm, geo, slip = _case(rng, True)
         for theta in np.linspace(geo[0], geo[1], 23)[1:-1]:
-            st = RS.local_state(theta, slip, prm, geo)
+            st = local_state(theta, slip, prm, geo)
             s_co = rng.uniform(0.0, 0.1)
-            p_ref = RS.pressure_from_state(st[4], st[7], s_co, prm, geo)
-            f = RS.fast_state(theta, slip, prm, geo)
-            p = RS.pressure_fast(f[2], f[8], s_co, prm, geo)
+            p_ref = pressure_from_state(st[4], st[7], s_co, prm, geo)
+            f = fast_state(theta, slip, prm, geo)
+            p = pressure_fast(f[2], f[8], s_co, prm, geo)
             assert p == pytest.approx(p_ref, rel=1e-11, abs=1e-9)
-            b_com, b_2pi = RS.width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
-            assert max(b_com, b_2pi) == pytest.approx(RS.width_at(theta, p_ref, st[6], st[0], st[7], prm, geo),
+            b_com, b_2pi = width_parts(theta, f[10], p_ref, f[6], f[7], f[0], f[8], prm, geo)
+            assert max(b_com, b_2pi) == pytest.approx(width_at(theta, p_ref, st[6], st[0], st[7], prm, geo),
                                                       rel=1e-11, abs=1e-13)
             n_compared += 1
     assert n_compared == 40 * 21
@@ -76,22 +82,22 @@ def test_hermite_arc_between_scan_nodes_matches_the_arc_length():
     for _ in range(40):
         prm, geo, slip = _case(rng, True)
         nodes = np.linspace(geo[0], geo[1], 6 * 8 + 1)  # about the spacing of the scan's 8-point panels
-        s_total = RS.arc_length(geo[0], geo[1], slip, prm, geo, RS.RX, RS.RW)
+        s_total = arc_length(geo[0], geo[1], slip, prm, geo, RX, RW)
         for a, b in zip(nodes[:-1], nodes[1:]):
-            s_b = RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW)
+            s_b = arc_length(a, b, slip, prm, geo, RX, RW)
             # the speeds just inside the contact circle, as the scan's end rows take them
-            v_a = RS.fast_state(a + RS.ANGLE_TOL, slip, prm, geo)[1]
-            v_b = RS.fast_state(b - RS.ANGLE_TOL, slip, prm, geo)[1]
+            v_a = fast_state(a + ANGLE_TOL, slip, prm, geo)[1]
+            v_b = fast_state(b - ANGLE_TOL, slip, prm, geo)[1]
             for x in (a + 0.3 * (b - a), a + 0.7 * (b - a)):
-                want = RS.arc_length(a, x, slip, prm, geo, RS.RX, RS.RW)
-                worst = max(worst, abs(RS.hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
+                want = arc_length(a, x, slip, prm, geo, RX, RW)
+                worst = max(worst, abs(hermite_arc(x, a, b, 0.0, s_b, v_a, v_b) - want) / s_total)
     assert worst < 1e-5, worst
 
 
 def _arc(t0, t1, slip, prm, geo, n=64):
     """s_co gained from t0 to t1 by the 4-point rule on n panels (converged to ~1e-14), m."""
     edges = np.linspace(t0, t1, n + 1)
-    return sum(RS.arc_length(a, b, slip, prm, geo, RS.RX, RS.RW) for a, b in zip(edges[:-1], edges[1:]))
+    return sum(arc_length(a, b, slip, prm, geo, RX, RW) for a, b in zip(edges[:-1], edges[1:]))
 
 
 def _first_pass_state(rng):
@@ -113,21 +119,21 @@ def test_theta_tau_is_a_root_of_eq_44_with_the_exact_arc_length():
     for _ in range(60):
         snow, depth, prm, table, theta_e, slip = _first_pass_state(rng)
         geo = np.empty(L.N_GEO)
-        assert RS.contact_geometry(theta_e, prm, geo)
-        t_cs = RS.compression_start_angle(slip, prm, geo)
+        assert contact_geometry(theta_e, prm, geo)
+        t_cs = compression_start_angle(slip, prm, geo)
         if not t_cs < geo[1]:
             continue
-        scan = np.empty((RS.N_DETECT * RS.DX.shape[0] + 2, RS.N_SCAN_COLUMNS))
-        t_tau, s_tau, _ = RS.shear_limit_angle(t_cs, slip, prm, geo, table, RS.RX, RS.RW, scan)
+        scan = np.empty((N_DETECT * DX.shape[0] + 2, N_SCAN_COLUMNS))
+        t_tau, s_tau, _ = shear_limit_angle(t_cs, slip, prm, geo, table, RX, RW, scan)
         if not t_cs < t_tau < geo[1]:
             continue
         offset = s_tau - _arc(t_cs, t_tau, slip, prm, geo)  # the scan's error in s_co there
         assert abs(offset) < 1e-4 * s_tau
 
         def g(x):
-            p, sd, cd = RS.pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
-            return RS.shear_residual_fast(p, sd, cd, table)
-        h = 10 * RS.KINK_TOL
+            p, sd, cd = pressure_fast_at(x, _arc(t_cs, x, slip, prm, geo) + offset, slip, prm, geo)
+            return shear_residual_fast(p, sd, cd, table)
+        h = 10 * KINK_TOL
         assert g(t_tau - h) > 0.0 >= g(t_tau + h), (snow.name, depth, slip, t_tau)
         checked += 1
     assert checked >= 30
@@ -143,15 +149,15 @@ def test_the_carried_and_held_s_co_is_the_converged_arc_length():
     for _ in range(60):
         _, _, prm, table, theta_e, slip = _first_pass_state(rng)
         out = np.zeros(L.N_OUT)
-        RS.evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
+        evaluate(theta_e, slip, prm, table, rule.x, rule.w, rule.q, out)
         t_cs, t_tau, t_max = out[L.O_THCS], out[L.O_THTAU], out[L.O_THMAX]
         if not t_cs < t_max:
             continue
         geo = np.empty(L.N_GEO)
-        RS.contact_geometry(theta_e, prm, geo)
+        contact_geometry(theta_e, prm, geo)
         s_tau = _arc(t_cs, t_tau, slip, prm, geo, n=1024)
         assert out[L.O_SCOTAU] == pytest.approx(s_tau, rel=1e-9, abs=1e-15)
         if t_tau < t_max:
-            assert out[L.O_PTAU] == pytest.approx(RS.pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0], rel=1e-8)
+            assert out[L.O_PTAU] == pytest.approx(pressure_fast_at(t_tau, s_tau, slip, prm, geo)[0], rel=1e-8)
         checked += 1
     assert checked >= 40

@@ -6,8 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..forces import resultants as RS
 from ..forces.layout import N_GEO
+from ..forces.local_pressure import pressure_at
+from ..forces.state import contact_geometry, local_state
+from ..forces.switches import width_at
 from ..solver.pack import pack_layers, pack_parameters
 from .run import PassesResult
 
@@ -88,9 +90,9 @@ def contact_profile(result: PassesResult, pass_number: int = 1, n: int = 200) ->
     if getattr(result, "snowpack", None) is not None:  # a layered cover's series law (docs/model.md)
         prm = pack_layers(prm, thicknesses=result.snowpack.thicknesses, snows=result.snowpack.snows)
     geo = np.empty(N_GEO)
-    RS.contact_geometry(pr.entry_angle, prm, geo)
+    contact_geometry(pr.entry_angle, prm, geo)
     th = np.linspace(pr.entry_angle, pr.trailing_angle, n)
-    st = np.array([RS.local_state(t, pr.slip, prm, geo) for t in th])
+    st = np.array([local_state(t, pr.slip, prm, geo) for t in th])
     r_R, dy, dz, alpha, beta, delta, z_iR = st[:, 0], st[:, 2], st[:, 3], st[:, 4], st[:, 5], st[:, 6], st[:, 7]
     speed = np.hypot(dy, dz)
     # compressed length along the cycloid from theta_cs (Eq. 28), trapezoid on the fine grid
@@ -106,8 +108,8 @@ def contact_profile(result: PassesResult, pass_number: int = 1, n: int = 200) ->
         if th[k] >= pr.shear_limit_angle and pr.shear_limit_angle < pr.trailing_angle:
             p[k] = p_tau
         else:
-            p[k] = RS.pressure_at(th[k], s_co[k], pr.slip, prm, geo)[0]
-    width = np.array([RS.width_at(t, pk, d, rr, zz, prm, geo) if c else 0.0
+            p[k] = pressure_at(th[k], s_co[k], pr.slip, prm, geo)[0]
+    width = np.array([width_at(t, pk, d, rr, zz, prm, geo) if c else 0.0
                       for t, pk, d, rr, zz, c in zip(th, p, delta, r_R, z_iR, comp)])
     adv = prm[2] / (1.0 + pr.slip) if pr.slip < 0 else prm[2] * (1.0 - pr.slip)
     path_y = adv * (th - th[0]) - r_R * np.sin(th) + r_R[0] * math.sin(th[0])
