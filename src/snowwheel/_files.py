@@ -1,15 +1,18 @@
 """Reading and writing the project's files: the one place for file errors, size limits and layouts.
 
 Every input file (scenario, snow, tyre, sweep, lab data) is read through :func:`read_text` (or
-:func:`read_toml`): a missing file, a folder, a name too long, an unreadable or binary file, text that is
-not UTF-8, a file past the size limit and TOML nested too deeply all raise one InputError naming the file.
+:func:`read_toml`): a missing file, a folder, a FIFO or a device (:func:`check_regular`: only regular files are
+read, so that nothing blocks or never ends), a name too long, an unreadable or binary file, text that is not
+UTF-8, a file past the size limit and TOML nested too deeply all raise one InputError naming the file.
 Outputs are checked with :func:`check_writable` (a file is created in their folder) before any solving
-and written atomically through :func:`write_atomic`; :func:`json_safe` makes any result strict JSON.
+and written atomically through :func:`write_atomic`, with the permissions the umask gives a new file (as
+``open`` would); :func:`json_safe` makes any result strict JSON.
 """
 from __future__ import annotations
 
 import math
 import os
+import stat
 import tempfile
 import tomllib
 from importlib import resources
@@ -25,14 +28,32 @@ MAX_NESTING = 32
 """Deepest nesting of tables and arrays accepted in a TOML input."""
 
 
+_NOT_REGULAR = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
+                (stat.S_ISSOCK, "a socket"))
+
+
+def check_regular(path, kind: str, *, folder_ok: bool = False) -> os.stat_result:
+    """The stat of ``path`` (links followed) if it is a regular file (or, with ``folder_ok``, a folder: a Zarr
+    store); a FIFO, a device or a socket is one InputError line, read never (a FIFO's open blocks, /dev/zero never
+    ends). A missing path raises FileNotFoundError for the caller to name."""
+    what = kind if kind.endswith("file") else f"{kind} file"
+    st = os.stat(path)
+    if stat.S_ISREG(st.st_mode) or (folder_ok and stat.S_ISDIR(st.st_mode)):
+        return st
+    if stat.S_ISDIR(st.st_mode):
+        raise InputError(kind, str(path), f"a {what}, not a folder")
+    its = next((name for test, name in _NOT_REGULAR if test(st.st_mode)), "not a regular file")
+    raise InputError(kind, str(path), f"a regular {what} (this is {its})")
+
+
 def read_text(path, kind: str, *, limit: int = MAX_INPUT_BYTES, encoding: str = "utf-8") -> str:
     """The text of the input file ``path`` (a ``kind`` file), read with a size limit; InputError otherwise."""
     what = kind if kind.endswith("file") else f"{kind} file"   # "a snow file", "a sweep file"
     p = Path(path)
     name = str(p)
     try:
-        if os.path.isdir(p):
-            raise InputError(kind, name, f"a {what}, not a folder")
+        if check_regular(p, kind).st_size > limit:
+            raise InputError(kind, name, f"a {what} of at most {limit:,} bytes")
         with open(p, "rb") as fh:
             data = fh.read(limit + 1)
     except FileNotFoundError:
@@ -136,6 +157,7 @@ def write_atomic(path, data: str | bytes, kind: str = "output") -> Path:
     except OSError as exc:
         raise InputError(kind, str(p), f"a writable path ({exc.strerror or exc})") from None
     try:
+        os.chmod(tmp, new_file_mode())      # mkstemp makes 0600; an output gets what the umask gives
         with os.fdopen(fd, "wb") as fh:
             fh.write(raw)
         os.replace(tmp, p)
@@ -148,6 +170,20 @@ def write_atomic(path, data: str | bytes, kind: str = "output") -> Path:
             os.unlink(tmp)
         raise
     return p
+
+
+def new_file_mode(base: int = 0o666) -> int:
+    """The mode ``open`` gives a new file: ``base`` (0666; 0777 for a folder, as ``mkdir``) less the process's
+    umask (read without changing it, from /proc where it shows it). For what tempfile makes 0600 or 0700."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return base & ~int(line.split()[1], 8)
+    except (OSError, ValueError):
+        pass
+    mask = os.umask(0o022)                   # elsewhere: read by setting it, and set it back at once
+    os.umask(mask)
+    return base & ~mask
 
 
 def read_named_table(path, kind: str, marker: str) -> tuple[str, dict, str]:

@@ -1,5 +1,6 @@
-"""The GeoTIFF reader (maps.geotiff) on files written here byte by byte (struct, zlib) and by Pillow's libtiff
-(LZW, Deflate, the predictors), and a GeoTIFF slope in a map (docs/maps.md, "Input")."""
+"""The GeoTIFF slope reader (maps.geotiff, through rioxarray / rasterio) on files written here byte by byte (struct,
+zlib) and by Pillow's libtiff (LZW, Deflate, the predictors), and a GeoTIFF slope in a map (docs/maps.md,
+"Input")."""
 import json
 import struct
 import zlib
@@ -9,7 +10,7 @@ import pytest
 import xarray as xr
 
 from snowwheel.errors import InputError
-from snowwheel.maps.geotiff import lzw_decode, packbits_decode, read_geotiff, read_tiff
+from snowwheel.maps.geotiff import read_geotiff
 from snowwheel.maps.variables import read_slope
 from test_grids import _plane_pct, _projected, map_on_the_plane
 
@@ -116,7 +117,7 @@ CASES = [  # dtype, compression, layout, byte order, BigTIFF, predictor
 
 @pytest.mark.parametrize("dtype,compression,layout,bo,big,predictor", CASES)
 def test_written_tiffs_read_back_exactly(tmp_path, dtype, compression, layout, bo, big, predictor):
-    """Every value and its type, and the pixel-centre coordinates x0 + (i + 1/2) step, y0 - (j + 1/2) step
+    """Every value, and the pixel-centre coordinates x0 + (i + 1/2) step, y0 - (j + 1/2) step
     (PixelIsArea), exactly; a 37 x 21 band so that tiles and strips end part-way."""
     if np.dtype(dtype).kind == "f":
         arr = RNG.normal(5.0, 3.0, (37, 21)).astype(dtype)
@@ -124,10 +125,8 @@ def test_written_tiffs_read_back_exactly(tmp_path, dtype, compression, layout, b
         info = np.iinfo(dtype)
         arr = RNG.integers(info.min, info.max, (37, 21), endpoint=True).astype(dtype)
     p = write_tiff(tmp_path / "a.tif", arr, compression=compression, bo=bo, big=big, predictor=predictor, **layout)
-    vals, tags = read_tiff(p)
-    assert vals.dtype == np.dtype(dtype) and tags[259] == (compression,)
-    np.testing.assert_array_equal(vals, arr)
     g = read_geotiff(p)
+    np.testing.assert_array_equal(g.values, arr.astype(float))
     np.testing.assert_array_equal(g.x, X0 + STEP * (np.arange(21) + 0.5))
     np.testing.assert_array_equal(g.y, Y0 - STEP * (np.arange(37) + 0.5))
     assert g.epsg == 4326 and g.geographic and g.units == "" and g.nodata is None
@@ -142,7 +141,7 @@ def test_pixel_is_point_nodata_units_and_a_projected_crs(tmp_path):
     g = read_geotiff(p)
     np.testing.assert_array_equal(g.x, [400000.0, 401000.0, 402000.0, 403000.0])     # PixelIsPoint: no half
     np.testing.assert_array_equal(g.y, [7004000.0, 7003000.0, 7002000.0])
-    assert (g.epsg, g.geographic, g.units, g.nodata, g.linear_units) == (3067, False, "percent", -9999.0, 9001)
+    assert (g.epsg, g.geographic, g.units, g.nodata, g.linear_units) == (3067, False, "percent", -9999.0, "metre")
     assert np.isnan(g.values[1, 2]) and np.isfinite(g.values).sum() == 11 and g.values[2, 3] == 11.0
     packed = np.array([[0, 100], [-32768, 2000]], dtype="int16")        # GDAL's scale and offset: 1 + 0.01 x
     meta = ('<GDALMetadata><Item name="SCALE" sample="0" role="scale">0.01</Item><Item name="OFFSET" sample="0" '
@@ -155,7 +154,7 @@ def test_pixel_is_point_nodata_units_and_a_projected_crs(tmp_path):
 def test_libtiff_lzw_deflate_packbits_and_the_predictors(tmp_path):
     """Files written by Pillow through libtiff (an independent writer): LZW and Deflate with predictor 3 on
     random float32 (LZW's table fills and clears many times), LZW with predictor 2 on uint16, PackBits on
-    int32; the GeoTIFF tags set on them are read back."""
+    int32; the values and the GeoTIFF tags set on them are read back."""
     pytest.importorskip("PIL")
     from PIL import Image, TiffImagePlugin, features
     if not features.check("libtiff"):
@@ -174,22 +173,11 @@ def test_libtiff_lzw_deflate_packbits_and_the_predictors(tmp_path):
         if pred != 1:
             ifd[317] = pred
         Image.fromarray(arr).save(tmp_path / f"{name}.tif", compression=comp, tiffinfo=ifd)
-        vals, tags = read_tiff(tmp_path / f"{name}.tif")
-        assert tags.get(317, (1,)) == (pred,), name
-        np.testing.assert_array_equal(vals, arr, err_msg=name)
         g = read_geotiff(tmp_path / f"{name}.tif")
-        assert g.epsg == 4258 and g.nodata == -9999.0
+        np.testing.assert_array_equal(g.values, arr.astype(float), err_msg=name)
+        # GDAL drops a nodata value its band type cannot hold (-9999 in uint16)
+        assert g.epsg == 4258 and g.nodata == (None if arr.dtype.kind == "u" else -9999.0), name
         np.testing.assert_array_equal(g.x, X0 + STEP * (np.arange(arr.shape[1]) + 0.5))
-
-
-def test_the_codecs_on_the_specification_examples():
-    """PackBits: TIFF 6.0 section 9's example; LZW: 'TOBEORNOT...' coded by hand (9-bit codes, MSB first)."""
-    packed = bytes.fromhex("FE AA 02 80 00 2A FD AA 03 80 00 2A 22 F7 AA")            # TIFF 6.0, p. 43
-    assert packbits_decode(packed) == bytes.fromhex("AA AA AA 80 00 2A AA AA AA AA 80 00 2A 22" + " AA" * 10)
-    codes = [256, *b"TOBEORNOT", 258, 260, 262, 257]    # T O B E O R N O T, then TO, BE, OR
-    bits = "".join(f"{c:09b}" for c in codes)
-    raw = int(bits.ljust(-(-len(bits) // 8) * 8, "0"), 2).to_bytes(-(-len(bits) // 8), "big")
-    assert lzw_decode(raw) == b"TOBEORNOTTOBEOR"
 
 
 def _refused(path, like, text, **kw):
@@ -203,7 +191,7 @@ def test_what_the_reader_refuses_in_one_line(example_nc, tmp_path):
     arr = np.ones((16, 12), dtype="float32")
     crs = (4326, "latitude/longitude (WGS 84 assumed)")
     _refused(write_tiff(tmp_path / "jpeg.tif", arr, tags={259: (3, [7])}), like,
-             "compression JPEG: re-encode it", crs=crs)
+             "a GeoTIFF GDAL reads (jpeg.tif, band 1: IReadBlock failed", crs=crs)
     _refused(write_tiff(tmp_path / "rgb.tif", arr, tags={277: (3, [3])}), like, "a single-band GeoTIFF", crs=crs)
     _refused(write_tiff(tmp_path / "tm.tif", arr, keys=geokeys(model=1, epsg=3067)), like,
              "a GeoTIFF in EPSG:4326 (it is in EPSG:3067: reproject it, e.g. gdalwarp -t_srs EPSG:4326",

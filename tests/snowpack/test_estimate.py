@@ -69,9 +69,9 @@ def test_icssg_classes():
 
 
 def test_estimate_is_a_complete_snow_that_solves():
-    s = estimate_snow(density=340, water_content=0.026, temperature="-4C", grain_type="RG", grain_size="0.6mm")
+    s = estimate_snow(density=340, water_content=0.026, temperature="-0.5C", grain_type="RG", grain_size="0.6mm")
     assert isinstance(s, SnowType) and s.density == 340 and s.water_content == 0.026
-    assert s.temperature == pytest.approx(269.15) and s.grain_size == pytest.approx(0.6e-3)
+    assert s.temperature == pytest.approx(272.65) and s.grain_size == pytest.approx(0.6e-3)
     rel = fit_dissertation_relations()
     assert s.pressure_sinkage.p_w[0] == pytest.approx(math.exp(rel.ln_p_w1.coef[0] + 340 * rel.ln_p_w1.coef[1]))
     fr = s.friction_model
@@ -117,7 +117,7 @@ def test_outside_the_data_one_warning_line_and_provenance(tmp_path):
     assert back.provenance["p_w_se"] == pytest.approx(s.provenance["p_w_se"])
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        estimate_snow(density=340, water_content=0.03, grain_type="RG", grain_size=0.6e-3, temperature=268.0)
+        estimate_snow(density=340, water_content=0.03, grain_type="RG", grain_size=0.6e-3, temperature=273.0)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -181,7 +181,7 @@ def test_cli_estimate(tmp_path):
     _register_all()
     r = CliRunner()
     out = tmp_path / "pit1.toml"
-    res = r.invoke(app, ["snow", "estimate", "--density", "250", "--liquid-water", "2%", "--temperature", "-3C",
+    res = r.invoke(app, ["snow", "estimate", "--density", "250", "--liquid-water", "2%", "--temperature", "-0.5C",
                          "--grain-type", "RG", "--grain-size", "0.5mm", "-o", str(out)])
     assert res.exit_code == 0, res.output
     assert SnowType.from_toml(out).density == 250.0

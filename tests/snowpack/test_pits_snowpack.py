@@ -75,7 +75,7 @@ def test_bad_csv_files(tmp_path):
         read_pit(p)
     with pytest.raises(InputError, match="a .csv or a CAAML"):
         read_pit(tmp_path / "pit.txt")
-    with pytest.raises(InputError, match="an existing file"):
+    with pytest.raises(InputError, match="an existing pit CSV file"):
         read_pit(tmp_path / "none.csv")
 
 
@@ -112,7 +112,7 @@ def test_bad_caaml(tmp_path):
     with pytest.raises(InputError, match="well-formed XML"):
         read_pit(p)
     p.write_text("<x>" + " " * (CAAML_MAX_BYTES + 1) + "</x>")
-    with pytest.raises(InputError, match="at most 5000000 bytes"):
+    with pytest.raises(InputError, match="at most 5,000,000 bytes"):
         read_pit(p)
 
 

@@ -20,6 +20,7 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from .._files import new_file_mode
 from ..errors import EquilibriumError
 from ..units import to_si
 
@@ -77,6 +78,7 @@ def _write_atomic(path: Path, write) -> Path:
         path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent or Path("."), suffix=path.suffix, prefix=".tmp-")
     os.close(fd)
+    os.chmod(tmp, new_file_mode())
     try:
         write(tmp)
         os.replace(tmp, path)
@@ -185,7 +187,15 @@ def register(app: typer.Typer) -> None:
                  peers: bool = typer.Option(True, "--peers/--no-peers",
                                             help="add the peer models' curves (JSON 'peers' block; table summary)")):
         """The driven wheel's drawbar pull-slip curve from skid to high slip, with its maximum."""
+        from ..errors import InputError
         from ..traction import TreadShear
+        given = [n for n, v in (("--shear-k", shear_k), ("--shear-kr", shear_kr)) if v is not None]
+        if tread_shear == "none" and given:
+            raise InputError(given[0], shear_k if given[0] == "--shear-k" else shear_kr,
+                             "none with --tread-shear none (it has no parameters: janosi-hanamoto takes --shear-k, "
+                             "oida --shear-k and --shear-kr)")
+        if tread_shear != "oida" and shear_kr is not None:
+            raise InputError("--shear-kr", shear_kr, f"none with --tread-shear {tread_shear} (only oida takes it)")
         ts = tread_shear if tread_shear == "none" else TreadShear(
             model=tread_shear, k=math.nan if shear_k is None else to_si(_num(shear_k), "length", "shear_k"),
             k_r=math.nan if shear_kr is None else shear_kr)

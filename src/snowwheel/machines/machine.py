@@ -88,14 +88,15 @@ class Machine:
     @classmethod
     def from_toml(cls, path) -> "Machine":
         """Read a machine file; every bad field is named in one line (InputError)."""
+        from .._files import read_toml
         p = Path(path)
         try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except (FileNotFoundError, IsADirectoryError):
-            raise InputError("machine", str(p), "an existing machine file or a built-in name: "
-                             + ", ".join(builtin_names())) from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError("machine file", str(p), f"valid TOML ({exc})") from None
+            data = read_toml(p, "machine")     # a regular file of at most 4 MB, valid TOML
+        except InputError as exc:
+            if exc.allowed == "an existing machine file":
+                raise InputError("machine", str(p), "an existing machine file or a built-in name: "
+                                 + ", ".join(builtin_names())) from None
+            raise
         return cls.from_dict(data, source=str(p), default_name=p.stem)
 
     @classmethod

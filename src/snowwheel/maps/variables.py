@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 import re
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -64,13 +63,8 @@ def read_mapping(path: str | os.PathLike) -> dict[str, str]:
     temperature, liquid_water, and for layered snow layer_thickness, layer_density, layer_temperature,
     layer_liquid_water), and for layered snow an optional table ``[layers]`` with ``order`` ('top-down' or
     'bottom-up') and ``dim`` (the layer dimension), returned as the keys layer_order and layer_dim."""
-    try:
-        with open(path, "rb") as fh:
-            d = tomllib.load(fh)
-    except OSError as exc:
-        raise InputError("mapping", str(path), f"a readable TOML file ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError("mapping", str(path), f"a TOML file ({exc})") from None
+    from .._files import read_toml
+    d = read_toml(path, "mapping")        # a regular file of at most 4 MB, valid TOML
     table = d.get("variables")
     layers = d.get("layers", {})
     if not isinstance(table, dict) or not isinstance(layers, dict) or set(d) - {"variables", "layers"}:
@@ -425,7 +419,7 @@ def _grid_slope(p: Path, space, crs):
 
 
 def geotiff_slope(p: Path, like, space, crs):
-    """A GeoTIFF slope (``maps.geotiff``) as a DataArray on the map's spatial dimension names: in EPSG:4326 or
+    """A GeoTIFF slope (``maps.geotiff``, through rasterio) as a DataArray on the map's spatial dimension names: in EPSG:4326 or
     4258 latitude/longitude on a map on latitude/longitude; in a projected CRS, the map's own EPSG code (its x / y
     in metres, scaled to the map's km where its coordinates are in km). Another CRS is one line saying to
     reproject it (snowwheel does not reproject)."""
@@ -452,9 +446,9 @@ def geotiff_slope(p: Path, like, space, crs):
     else:
         if g.epsg != epsg or set(kinds) != {"x", "y"}:
             refuse(f"it is in {its}")
-        if g.linear_units not in (None, 9001):
-            raise InputError("slope", str(p), f"a GeoTIFF with coordinates in metres (ProjLinearUnitsGeoKey 9001; "
-                             f"it has {g.linear_units})")
+        if g.linear_units not in (None, "metre", "meter", "m"):
+            raise InputError("slope", str(p), f"a GeoTIFF with coordinates in metres (its CRS's linear unit is "
+                             f"{g.linear_units})")
         dims = (kinds["y"], kinds["x"])
         scale = _length_scale(like[kinds["x"]].attrs.get("units", "m"), kinds["x"])
     return xr.DataArray(g.values, dims=dims, coords={dims[0]: g.y * scale, dims[1]: g.x * scale},

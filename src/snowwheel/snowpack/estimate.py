@@ -96,6 +96,12 @@ def _fork(fork, density, density_fork, water_inputs, inputs, notes, source):
     return (None if rho_s is not None else r.density_fork), r.wetness_wgt
 
 
+WET_SNOW_MIN_K = 272.15
+"""Coldest temperature accepted for snow with liquid water, K (-1 C: liquid water in snow persists only at the
+melting point, Fierz et al. 2009, 'wetness'; the degree allows for a pit thermometer's reading and for the
+temperature varying across a layer, chosen: pits record moist layers at -1 C, examples/pits/forest-pit.csv)."""
+
+
 def _water(liquid_water, water_content, wetness, rho, inputs, notes, source) -> tuple[float, float]:
     """(mass water content, its SD) from exactly one of the three water inputs."""
     given = [k for k, v in (("liquid_water", liquid_water), ("water_content", water_content),
@@ -235,6 +241,10 @@ def estimate_snow(*, density: float | str | None = None, density_fork: float | s
     t_k = None if temperature is None else check_range(
         "temperature", icssg.temperature_k(temperature, source), 173.15, 273.65, unit="K (at most 0.5 C)",
         source=source)
+    if t_k is not None and w > 0.0 and t_k < WET_SNOW_MIN_K:
+        raise InputError("temperature", temperature, f"at least {WET_SNOW_MIN_K - 273.15:g} C for snow with liquid "
+                         f"water ({100 * w:.1f} %wgt given: wet snow is at its melting point, Fierz et al. 2009; "
+                         "or give the snow as dry)", source)
     gs = None if grain_size is None else check_range(
         "grain_size", icssg.length_m(grain_size, "grain_size", source), 0.0, 0.05, lo_open=True, unit="m",
         source=source)

@@ -7,8 +7,11 @@ header may carry a unit suffix (``top_cm``, ``grain_size_mm``, ``temperature_C``
 ``liquid_water_pct``); a cell may carry its own unit ('20 cm', '-3C'); a bare number without a
 suffix is SI. CAAML: the stratigraphy's layers (depthTop, thickness, grainFormPrimary, grainSize
 avg, hardness, wetness or lwc), densities from the layer or from the density profile, temperatures
-interpolated from the temperature profile; the standard library's XML parser, files up to
-``CAAML_MAX_BYTES``, no DTD or entities. A bad row or layer is named in one line.
+interpolated from the temperature profile (uom degC, K or degF); liquid water (lwc) in % by volume (uom '%',
+'% by Vol', '%vol') or a volume fraction; the standard library's XML parser, files up to ``CAAML_MAX_BYTES``,
+no DTD or entities. Both read only regular files (no FIFO or device), at most ``MAX_LAYERS`` layers, and refuse
+two columns for one quantity (``density`` beside ``density_kg_m3``, ``top`` beside ``top_cm``, ``wetness``
+beside ``liquid_water``). A bad row or layer is named in one line.
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import read_text
 from ..errors import InputError
 from ..materials.snow import SnowType
 from . import icssg
@@ -31,6 +35,13 @@ from .estimate import EstimateWarning, estimate_snow
 
 CAAML_MAX_BYTES = 5_000_000
 CSV_MAX_BYTES = 5_000_000
+MAX_LAYERS = 500
+"""Most layers in a pit (chosen: an observed pit has tens of layers, a snow model's profile a few hundred; each
+layer's snow is estimated, some 30 ms a layer, so 500 layers take some 15 s)."""
+MAX_FIELD = 10_000
+"""Longest CSV field read, characters (the longest of a pit, a grain-type or hardness note, is tens)."""
+PIT_HEIGHT_MAX = 30.0
+"""Highest layer top above the ground, m (chosen: deeper than any seasonal snow cover measured)."""
 
 _CSV_UNITS = {
     "top": ("length", {"m": 1.0, "cm": 0.01, "mm": 0.001}),
@@ -118,7 +129,14 @@ class SnowPit:
 def _check_layers(layers: list[PitLayer], labels: list[str], source: str) -> None:
     if not layers:
         raise InputError("layers", 0, "at least one layer", source)
+    if len(layers) > MAX_LAYERS:
+        raise InputError("layers", len(layers), f"at most {MAX_LAYERS} layers", source)
     for k, (layer, label) in enumerate(zip(layers, labels)):
+        for name in ("top", "bottom"):
+            v = getattr(layer, name)
+            if not 0.0 <= v <= PIT_HEIGHT_MAX:
+                raise InputError(f"{label}: {name}", v, f"a height above the ground, 0 to {PIT_HEIGHT_MAX:g} m",
+                                 source)
         if not layer.top > layer.bottom:
             raise InputError(f"{label}: top", layer.top, f"above the bottom ({layer.bottom:g} m)", source)
         if layer.bottom < 0.0:
@@ -137,6 +155,8 @@ def _csv_value(key: str, unit: str | None, cell: str, label: str, source: str):
         num = None
     if unit is not None and num is None:
         raise InputError(where, cell, f"a number in {unit} (the column's unit)", source)
+    if num is not None and not math.isfinite(num):
+        raise InputError(where, cell, "a finite number", source)
     if kind == "temperature":
         if unit == "C":
             return num + 273.15
@@ -152,9 +172,21 @@ def read_pit_csv(path: str | Path) -> SnowPit:
     """A snow pit from a CSV file, one row per layer (module docstring)."""
     p = Path(path)
     src = str(p)
-    text = _read_text(p, CSV_MAX_BYTES, "pit CSV")
+    text = read_text(p, "pit CSV", limit=CSV_MAX_BYTES, encoding="utf-8-sig")
     reader = csv.reader(io.StringIO(text))
-    rows = [r for r in reader if any(c.strip() for c in r) and not r[0].lstrip().startswith("#")]
+    rows = []
+    try:
+        for r in reader:
+            if any(len(c) > MAX_FIELD for c in r):
+                raise InputError(f"line {reader.line_num}", f"a field of {max(map(len, r)):,} characters",
+                                 f"fields of at most {MAX_FIELD:,} characters", src)
+            if any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
+                rows.append(r)
+                if len(rows) > MAX_LAYERS + 1:
+                    raise InputError("layers", f"more than {MAX_LAYERS}", f"at most {MAX_LAYERS} layers (rows)", src)
+    except csv.Error as exc:
+        raise InputError(f"line {reader.line_num}", str(exc), f"CSV fields of at most {MAX_FIELD:,} characters, "
+                         "quotes closed", src) from None
     if not rows:
         raise InputError("pit CSV", src, "a header row and one row per layer")
     columns: list[tuple[str, str | None]] = []
@@ -163,6 +195,13 @@ def read_pit_csv(path: str | Path) -> SnowPit:
         key, unit = _column(h, src)
         columns.append((key, unit))
     keys = [k for k, _ in columns]
+    for key in dict.fromkeys(keys):
+        heads = [h.strip() for h, k in zip(rows[0], keys) if k == key]
+        if len(heads) > 1:
+            raise InputError("header", ",".join(heads), f"one column for {key} (they are one quantity)", src)
+    if "wetness" in keys and "liquid_water" in keys:
+        raise InputError("header", "wetness and liquid_water", "one of the two (the wetness class and the liquid "
+                         "water content are one quantity)", src)
     for req in ("top", "bottom", "grain_type"):
         if req not in keys:
             raise InputError("header", ",".join(rows[0]), f"a '{req}' column (columns: {', '.join(_CSV_FIELDS)})", src)
@@ -217,19 +256,6 @@ def _finish(layers: list[PitLayer], labels: list[str], p: Path) -> SnowPit:
     return pit
 
 
-def _read_text(p: Path, limit: int, kind: str) -> str:
-    try:
-        size = p.stat().st_size
-    except (FileNotFoundError, NotADirectoryError):
-        raise InputError(kind, str(p), "an existing file") from None
-    if size > limit:
-        raise InputError(kind, str(p), f"a file of at most {limit} bytes ({size} given)")
-    try:
-        return p.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise InputError(kind, str(p), f"UTF-8 text ({exc.reason})") from None
-
-
 # ---------------------------------------------------------------------- CAAML
 def _local(tag: str) -> str:
     return tag.rsplit("}", 1)[-1]
@@ -254,16 +280,30 @@ def _caaml_length(el, where: str, src: str, default_unit: str = "cm") -> float:
     if unit not in _CAAML_LENGTH:
         raise InputError(f"{where} uom", unit, "cm, m or mm", src)
     try:
-        return float(el.text) * _CAAML_LENGTH[unit]
+        v = float(el.text)
     except (TypeError, ValueError):
         raise InputError(where, el.text, "a number", src) from None
+    if not math.isfinite(v) or v < 0.0:
+        raise InputError(where, el.text.strip(), f"a finite length >= 0 {unit}", src)
+    return v * _CAAML_LENGTH[unit]
+
+
+_LWC_PERCENT = ("%", "% by vol", "%vol", "% vol", "percent")
+"""CAAML uoms of liquid water in % by volume (CAAML 6 writes '% by Vol'; the quantity is by volume)."""
+_LWC_FRACTION = ("", "1", "fraction")
+_CAAML_TEMPERATURE = {"degc": (1.0, 273.15), "c": (1.0, 273.15), "°c": (1.0, 273.15), "k": (1.0, 0.0),
+                      "degf": (5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0), "f": (5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0),
+                      "°f": (5.0 / 9.0, 273.15 - 32.0 * 5.0 / 9.0)}
+"""CAAML snowTemp uoms read: (factor, offset) to K."""
+SNOW_TEMPERATURE_MAX = 273.65
+"""Warmest snow temperature read, K (0.5 C, as estimate_snow: snow is at most at its melting point)."""
 
 
 def read_pit_caaml(path: str | Path) -> SnowPit:
     """A snow pit from a CAAML snow profile (v5 or v6; module docstring)."""
     p = Path(path)
     src = str(p)
-    text = _read_text(p, CAAML_MAX_BYTES, "CAAML file")
+    text = read_text(p, "CAAML file", limit=CAAML_MAX_BYTES, encoding="utf-8-sig")
     if "<!DOCTYPE" in text or "<!ENTITY" in text:
         raise InputError("CAAML file", src, "XML without a DTD or entity declarations")
     try:
@@ -276,6 +316,9 @@ def read_pit_caaml(path: str | Path) -> SnowPit:
     dens = _density_profile(root, src)
     temps = _temperature_profile(root, src)
     raw = []
+    n_layers = sum(1 for e in strat if _local(e.tag) == "Layer")
+    if n_layers > MAX_LAYERS:
+        raise InputError("layers", n_layers, f"at most {MAX_LAYERS} layers", src)
     for k, lay in enumerate((e for e in strat if _local(e.tag) == "Layer"), start=1):
         label = f"Layer {k}"
         dt, th = _find(lay, "depthTop"), _find(lay, "thickness")
@@ -306,9 +349,17 @@ def read_pit_caaml(path: str | Path) -> SnowPit:
         if wet is not None and (wet.text or "").strip():
             t = wet.text.strip()
             try:
-                vals["liquid_water"] = float(t) / (100.0 if (wet.get("uom") or "%") == "%" else 1.0)
+                num = float(t)
             except ValueError:
                 vals["wetness"] = icssg.wetness_class(t, src, f"{label}: wetness")
+            else:
+                uom = " ".join((wet.get("uom") if wet.get("uom") is not None else "%").lower().split())
+                if uom not in _LWC_PERCENT + _LWC_FRACTION:
+                    raise InputError(f"{label}: {_local(wet.tag)} uom", wet.get("uom"), "liquid water by volume: "
+                                     "'% by Vol' (or '%') or a volume fraction", src)
+                if not math.isfinite(num):
+                    raise InputError(f"{label}: {_local(wet.tag)}", t, "a finite liquid water content", src)
+                vals["liquid_water"] = num / (100.0 if uom in _LWC_PERCENT else 1.0)
         de = _find(lay, "density")
         mid = d_top + 0.5 * thick
         if de is not None and (de.text or "").strip():
@@ -363,11 +414,18 @@ def _temperature_profile(root, src):
             continue
         depth = _caaml_length(d, f"tempProfile Obs {k}: depth", src)
         unit = (t.get("uom") or "degC").strip()
+        if unit.lower() not in _CAAML_TEMPERATURE:
+            raise InputError(f"tempProfile Obs {k}: snowTemp uom", unit, "degC, K or degF", src)
         try:
             val = float(t.text)
         except (TypeError, ValueError):
             raise InputError(f"tempProfile Obs {k}: snowTemp", t.text, "a number", src) from None
-        pts.append((depth, val + 273.15 if unit.lower() in ("degc", "c", "°c") else val))
+        fac, off = _CAAML_TEMPERATURE[unit.lower()]
+        kelvin = val * fac + off
+        if not 173.15 <= kelvin <= SNOW_TEMPERATURE_MAX:
+            raise InputError(f"tempProfile Obs {k}: snowTemp", f"{t.text.strip()} {unit}", "a snow temperature of "
+                             f"173.15 to {SNOW_TEMPERATURE_MAX:g} K (-100 to +0.5 C)", src)
+        pts.append((depth, kelvin))
     if not pts:
         return None
     pts.sort()

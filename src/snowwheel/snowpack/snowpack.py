@@ -6,7 +6,6 @@ value object (docs/model.md, "Layered snow"; docs/snow-estimate.md, "Snowpacks")
 from __future__ import annotations
 
 import os
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -133,13 +132,9 @@ class Snowpack:
     @classmethod
     def from_toml(cls, path: str | os.PathLike) -> "Snowpack":
         """Read a snowpack file (examples/snowpacks/new-over-old.toml)."""
+        from .._files import read_toml
         p = Path(path)
-        try:
-            data = tomllib.loads(p.read_text(encoding="utf-8"))
-        except (FileNotFoundError, IsADirectoryError):
-            raise InputError("snowpack", str(p), "an existing snowpack file") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError("snowpack file", str(p), f"valid TOML ({exc})") from None
+        data = read_toml(p, "snowpack")     # a regular file of at most 4 MB, valid TOML
         data.setdefault("name", p.stem)
         return cls.from_dict(data, source=str(p), base=p.parent)
 

@@ -344,7 +344,9 @@ def check_case_count(n: int, max_cases: int, what: str = "cases") -> None:
 
 
 def _read_cases(path: Path, where: str, max_cases: int) -> Cases:
+    from .._files import check_regular
     try:
+        check_regular(path, where)
         with path.open(newline="", encoding="utf-8") as fh:
             reader = csv.reader(line for line in fh if line.strip() and not line.lstrip().startswith("#"))
             header = next(reader, None)

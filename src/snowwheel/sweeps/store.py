@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .._files import new_file_mode
 from ..errors import InputError
 
 # zarr (3.x) lists a store's folders and warns about the one that holds snowwheel's markers and manifest, which
@@ -73,6 +74,7 @@ def atomic_write_text(path: Path, text: str, *, durable: bool = True) -> None:
     """Write ``text`` to ``path`` via a temporary file in the same folder and an atomic rename."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        os.chmod(tmp, new_file_mode())
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
             if durable:
@@ -290,6 +292,7 @@ def rewrite_metadata(path: Path, plan: SweepPlan, *, solver: str, durable: bool 
     """Replace every Zarr metadata file of the store at ``path`` (.zgroup, .zattrs, .zmetadata, each array's
     .zarray and .zattrs) by the sweep's own, each atomically; the chunk files and markers stay."""
     tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.creating-"))
+    os.chmod(tmp, new_file_mode(0o777))
     try:
         _write_metadata(tmp, plan, solver=solver)
         for src in sorted(tmp.rglob(".z*")):
@@ -355,6 +358,7 @@ class SweepStore:
         final = Path(path)
         final.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.creating-"))
+        os.chmod(tmp, new_file_mode(0o777))
         try:
             ds = _write_metadata(tmp, plan, solver=solver, extra_attrs=extra_attrs)
             g = zarr.open_group(str(tmp), mode="r+")
@@ -575,6 +579,7 @@ def to_netcdf(store: Path, out: Path) -> None:
     ds = xr.open_zarr(str(store), consolidated=True, concat_characters=False)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp.nc")
     os.close(fd)
+    os.chmod(tmp, new_file_mode())
     try:
         enc = {v: {"zlib": True, "complevel": 1} for v in ds.data_vars}
         ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)

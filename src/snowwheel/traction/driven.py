@@ -185,8 +185,14 @@ def _tread_shear(spec) -> TreadShear:
             raise InputError("tread_shear.k", ts.k, "a shear displacement modulus > 0 m (K, or Oida's K_w; the "
                              "dissertation's snows do not give it: from `snowwheel lab fit`)")
         check_range("tread_shear.k", ts.k, 0.0, 1.0, lo_open=True, unit="m")
+    if ts.model == "none" and not (math.isnan(ts.k) and math.isnan(ts.k_r)):
+        raise InputError("tread_shear.k" if not math.isnan(ts.k) else "tread_shear.k_r",
+                         ts.k if not math.isnan(ts.k) else ts.k_r, "none with tread shear 'none' (it has no "
+                         "parameters: janosi-hanamoto takes k, oida k and k_r)")
     if ts.model == "oida":
         check_range("tread_shear.k_r", ts.k_r, 0.0, 1.0, lo_open=True, hi_open=True)
+    elif not math.isnan(ts.k_r):
+        raise InputError("tread_shear.k_r", ts.k_r, f"none with tread shear {ts.model!r} (only oida takes k_r)")
     return ts
 
 

@@ -118,8 +118,27 @@ def _construction(code: str) -> str:
     return "radial" if code in ("R", "ZR") else "bias" if code in ("-", "B", "D") else ""
 
 
+SECTION_WIDTH_RANGE = (0.02, 2.0)
+"""Section width of a marking, m (as ``--width``)."""
+RIM_DIAMETER_RANGE = (2.0 * 0.0254, 63.0 * 0.0254)
+"""Rim diameter of a marking, m: 2 to 63 inches (63 in, the largest rim code in use, of earthmover tyres such as
+59/80R63)."""
+
+
 def parse_size(marking: str) -> SizeMarking:
-    """The nominal dimensions of a size marking (ETRTO / ISO 4251 conventions), m."""
+    """The nominal dimensions of a size marking (ETRTO / ISO 4251 conventions), m; a width or rim diameter outside
+    SECTION_WIDTH_RANGE / RIM_DIAMETER_RANGE (a zero in '0.00-0', '600/55-0') is one InputError line."""
+    size = _parse_size(marking)
+    w, rim = size.section_width, size.rim_diameter
+    if not SECTION_WIDTH_RANGE[0] <= w <= SECTION_WIDTH_RANGE[1]:
+        raise InputError("size marking", marking, f"a section width of {SECTION_WIDTH_RANGE[0] * 1e3:g} to "
+                         f"{SECTION_WIDTH_RANGE[1] * 1e3:g} mm (it reads {w * 1e3:.4g} mm)")
+    if not RIM_DIAMETER_RANGE[0] - 1e-12 <= rim <= RIM_DIAMETER_RANGE[1] + 1e-12:
+        raise InputError("size marking", marking, f"a rim diameter of 2 to 63 in (it reads {rim / INCH:g} in)")
+    return size
+
+
+def _parse_size(marking: str) -> SizeMarking:
     s = " ".join(str(marking).split())
     m = _METRIC.match(s)
     if m:
@@ -274,6 +293,10 @@ def tyre_from_size(marking: str | None = None, *, inflation, load, construction:
     r = r_lugs - s_c * lug
     src["radius"] = "lug-weighted radius r = r_lugs - s_c h_lug (2.2.2)"
     delta = smiley_horne_deflection(W, p, w, d, p_rated)
+    if delta >= h:
+        raise InputError("load", W, f"a load this tyre carries at {p / 1e3:g} kPa (Smiley & Horne deflection "
+                         f"{delta:.3g} m is {100 * delta / h:.0f} % of the section height {h:.3g} m: the rim would "
+                         "touch the ground)")
     r_d = r - delta
     if r_d <= 0.3 * r:
         raise InputError("load", W, f"a load this tyre carries at {p / 1e3:g} kPa (Smiley & Horne deflection "
