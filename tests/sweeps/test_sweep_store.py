@@ -194,11 +194,76 @@ def test_reading_a_damaged_store_is_one_line(finished, capsys):
     with pytest.raises(SystemExit) as code:
         main(["sweep-plot", str(out), "-o", str(out.parent / "f.png")])
     err = capsys.readouterr().err
-    assert code.value.code == 2 and err.count("\n") == 1 and "--resume repairs" in err
+    assert code.value.code == 2 and err.count("\n") == 1 and "--resume` rebuilds them" in err
     bad = out.parent / "bad.nc"
     bad.write_bytes(b"\0" * 1000)
     with pytest.raises(InputError, match="readable sweep result"):
         open_results(bad)
+
+
+def _flip_bit(p: Path) -> None:
+    b = bytearray(p.read_bytes())
+    b[len(b) // 2] ^= 0x10
+    p.write_bytes(bytes(b))
+
+
+def _swap(a: Path, b: Path) -> None:
+    x, y = a.read_bytes(), b.read_bytes()
+    a.write_bytes(y)
+    b.write_bytes(x)
+
+
+_DONE = Path("_snowwheel") / "done"
+# the small sweep's chunk k covers snow k // 2 and depths 3 (k % 2) onwards: file "a.b.0[.0]" is chunk 2 a + b
+READ_DAMAGE = {  # what is done to a finished store -> what the one line of open_results must name
+    "a bit flipped in a chunk file": (lambda s: _flip_bit(s / "sinkage_m" / "0.0.0.0"), "chunk 0: "),
+    "two chunk files swapped": (lambda s: _swap(s / "sinkage_m" / "0.0.0.0", s / "sinkage_m" / "1.0.0.0"),
+                                "chunk 2: sinkage_m differ"),
+    "a chunk file copied over another": (lambda s: (s / "slip" / "0.1.0.0").write_bytes(
+        (s / "slip" / "0.0.0.0").read_bytes()), "chunk 1: slip differ from their checksums"),
+    "a chunk file deleted": (lambda s: (s / "sinkage_m" / "0.0.0.0").unlink(), "chunk 0: sinkage_m differ"),
+    "a chunk file truncated": (lambda s: _truncate(s / "motion_resistance_N" / "2.0.0.0"), "chunk 4: "),
+    "a chunk file zero-filled": (lambda s: _zero_fill(s / "regime" / "0.1.0.0"), "chunk 1: "),
+    "a garbage marker": (lambda s: (s / _DONE / "c000000003.json").write_bytes(b"\xff{garbage"),
+                         "chunk 3: its marker cannot be read"),
+    "a marker deleted (chunk not done)": (lambda s: (s / _DONE / "c000000000.json").unlink(),
+                                          "chunk 0 not done (no done-marker)"),
+    "a marker of another chunk": (lambda s: (s / _DONE / "c000000004.json").write_text(
+        (s / _DONE / "c000000005.json").read_text()), "chunk 4: its marker names another chunk"),
+    "a marker without checksums": (lambda s: (s / _DONE / "c000000002.json").write_text(json.dumps(
+        {k: v for k, v in json.loads((s / _DONE / "c000000002.json").read_text()).items() if k != "checksums"})),
+        "chunk 2: its marker has no checksums"),
+    "the markers folder deleted": (lambda s: __import__("shutil").rmtree(s / _DONE), "chunks 0-5 not done"),
+    "the consolidated metadata truncated": (lambda s: _truncate(s / ".zmetadata"), "Zarr metadata is damaged"),
+}
+
+
+@pytest.fixture
+def one_store(small_sweep, tmp_path):
+    out = tmp_path / "r.zarr"
+    run_sweep(small_sweep, out, solver=SOLVER, workers=0)
+    return out
+
+
+@pytest.mark.parametrize("what", list(READ_DAMAGE))
+def test_a_reader_names_each_kind_of_damage_in_one_line(one_store, what, capsys):
+    """The twelve kinds of damage, read without --resume: open_results (every reader of a sweep store) and
+    sweep-plot refuse in one line naming the damaged chunks and the --resume that mends them, never wrong
+    values without a word (before, a bit flip, swapped, copied or deleted chunk files read as other numbers)."""
+    out = one_store
+    assert open_results(out).sizes["snow"] == 3                # sound: read as before
+    damage, names = READ_DAMAGE[what]
+    damage(out)
+    with pytest.raises(InputError) as exc:
+        open_results(out)
+    msg = str(exc.value)
+    assert names in msg and "--resume" in msg and "\n" not in msg, msg
+    with pytest.raises(SystemExit) as code:
+        main(["sweep-plot", str(out), "-o", str(out.parent / "f.png")])
+    err = capsys.readouterr().err
+    assert code.value.code == 2 and err.count("\n") == 1 and names in err
+    if what != "the consolidated metadata truncated":       # unchecked, as before: xarray reads it
+        assert open_results(out, check=False, decode=False).sizes["snow"] == 3
 
 
 def test_markers_folder_deleted(finished):

@@ -11,8 +11,8 @@ import numpy as np
 from ..errors import EquilibriumError, InputError
 
 VERDICTS = ("go", "no-go", "bad", "no-snow", "failed")
-"""The classes of a cell: the machine's verdict; ``bad`` an input that is missing or out of range (never a NaN that
-reads as go); ``no-snow`` less than MIN_DEPTH of snow (the snow model has nothing to say); ``failed`` a numerical
+"""The classes of a cell: the machine's verdict; ``bad`` an input that is missing or out of range, physically
+impossible included (never a NaN that reads as go: the bad-input class, its reason says which input and range); ``no-snow`` less than MIN_DEPTH of snow (the snow model has nothing to say); ``failed`` a numerical
 failure of the model (EquilibriumError not_converged), its diagnostics in the reason."""
 NUMBERS = ("spare_drawbar_pull_N", "max_slope_pct", "motion_resistance_N", "rut_depth_m", "clearance_margin_m")
 UNITS = {"spare_drawbar_pull_N": "N", "max_slope_pct": "percent", "motion_resistance_N": "N", "rut_depth_m": "m",
@@ -34,6 +34,13 @@ MIN_DEPTH = 0.01
 SLOPE_VALID = (-1.0, 1.0)
 """Terrain slope accepted in a cell, rise over run (-100 to 100 %, 45 degrees either way: machines.drive's
 range)."""
+TEMPERATURE_VALID = (173.15, 274.15)
+"""Snow temperature of a map cell, K (physical sanity: no snow is colder than -100 C, the coldest air measured
+being -89.2 C; none warmer than its melting point, with 1 K for a model's or a sensor's rounding); a grid
+temperature outside makes its cell bad (variables.snow_inputs)."""
+BAD_TEMPERATURE = -1.0
+"""The liquid water given to a cell whose snow temperature is outside TEMPERATURE_VALID: a value no liquid water
+takes, classified bad with that reason (the temperature reaches the cells only as the liquid water it implies)."""
 GRAIN_TYPE = "RG"
 """Grain class assumed for gridded snow (rounded grains, the settled seasonal pack; the estimate's cohesion P1)."""
 
@@ -77,6 +84,8 @@ def classify_codes(depth, density, liquid_water, slope=0.0, layers=None):
                   (~np.isfinite(depth), "bad: snow depth (or water equivalent) missing"),
                   (~np.isfinite(density), "bad: snow density missing"),
                   (~np.isfinite(liquid_water), "bad: liquid water (or temperature) missing"),
+                  (liquid_water == BAD_TEMPERATURE,
+                   f"bad: snow temperature outside {TEMPERATURE_VALID[0]:g}-{TEMPERATURE_VALID[1]:g} K"),
                   ((density < DENSITY_VALID[0]) | (density > DENSITY_VALID[1]),
                    f"bad: snow density outside {DENSITY_VALID[0]:g}-{DENSITY_VALID[1]:g} kg/m3"),
                   ((liquid_water < LIQUID_WATER_VALID[0]) | (liquid_water > LIQUID_WATER_VALID[1]),
@@ -88,7 +97,7 @@ def classify_codes(depth, density, liquid_water, slope=0.0, layers=None):
                   (thin, "bad: a snow layer of negative thickness"),
                   (bad_lr, f"bad: a snow layer's density missing or outside {DENSITY_VALID[0]:g}-"
                            f"{DENSITY_VALID[1]:g} kg/m3"),
-                  (bad_lw, "bad: a snow layer's liquid water missing or outside 0-25 % by volume")]
+                  (bad_lw, "bad: a snow layer's liquid water (or temperature) missing or outside 0-25 % by volume")]
         code = np.zeros(depth.shape, dtype=np.int8)
         for j, (mask, _text) in enumerate(checks):
             code[(code == 0) & mask] = j + 1

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .cells import BAD_TEMPERATURE, TEMPERATURE_VALID
 
 RHO_WATER = 1000.0
 """Density of liquid water, kg/m3 (the water-equivalent conversion)."""
@@ -162,9 +163,55 @@ def find_variables(ds, mapping: dict[str, str] | None = None, roles=None) -> dic
         if name is None:
             continue
         da = ds[name]
+        check_grid(ds, da, name)
         out[role] = FoundVariable(role=role, name=name, how=how, units=str(da.attrs.get("units", "")),
                                   data=_to_si(da, role, name))
     return out
+
+
+MAX_CELL_DAYS = 1_000_000_000
+"""Most cells x times (x layers) of a snow variable a map reads (chosen: a 1 km grid over Europe for 100 days; the
+map's throughput, docs/maps.md, makes a larger one days of work: cut it with ncks or xarray first)."""
+
+
+def check_grid(ds, da, name: str) -> None:
+    """A snow variable ``da`` (named ``name``) of the grid ``ds`` as a map reads it, checked before any value is
+    read, each failure one InputError line: numbers (not text); every dimension at least one long; at most
+    MAX_CELL_DAYS values; each dimension's coordinate (where it has one) finite, unique and monotone (a time
+    axis increasing)."""
+    if da.dtype.kind not in "fiu":
+        raise InputError(name, f"a variable of {da.dtype} values", f"a numeric variable (variable {name!r})")
+    for d, n in da.sizes.items():
+        if n == 0:
+            raise InputError(f"{d}", f"a dimension of length 0 (variable {name!r})", "at least one value")
+    n = int(np.prod([int(v) for v in da.sizes.values()], dtype=np.float64))
+    if n > MAX_CELL_DAYS:
+        raise InputError(name, f"{' x '.join(f'{v:,}' for v in da.sizes.values())} values",
+                         f"at most {MAX_CELL_DAYS:,} cells x times (cut the grid first, e.g. ncks or xarray isel)")
+    for d in da.dims:
+        if d not in ds.coords or ds[d].ndim != 1:
+            continue
+        c = ds[d].values
+        kind = c.dtype.kind
+        if kind == "M":
+            bad = np.isnat(c)
+            v = c[~bad].astype("datetime64[ns]").astype(np.int64).astype(float)
+        elif kind in "fiu":
+            v = c.astype(float)
+            bad = ~np.isfinite(v)
+        else:
+            continue                            # a label coordinate (e.g. layer names): nothing to order
+        if bad.any():
+            raise InputError(f"{d}", f"{'NaT' if kind == 'M' else 'NaN'} at index {int(np.argmax(bad))}",
+                             f"finite coordinates (variable {name!r})")
+        step = np.diff(v)
+        if (step == 0).any():
+            k = int(np.argmax(step == 0))
+            raise InputError(f"{d}", f"{c[k]} twice (index {k} and {k + 1})", f"unique coordinates (variable "
+                             f"{name!r})")
+        if not ((step > 0).all() or ((step < 0).all() and kind != "M")):
+            raise InputError(f"{d}", "not monotone", f"coordinates that only increase{'' if kind == 'M' else ' or only decrease'} "
+                             f"(variable {name!r}: sort the grid first, e.g. xarray sortby)")
 
 
 def depth_from_water_equivalent(swe_m, density):
@@ -206,9 +253,10 @@ def snow_inputs(ds, mapping: dict[str, str] | None = None):
             lw = v["liquid_water"].data / (RHO_WATER * depth)
         wrule = "liquid water (kg/m2) / (1000 kg/m3 x depth)"
     elif "temperature" in v:
-        lw = wetness_from_temperature(v["temperature"].data)
+        lw = wetness_from_temperature(checked_temperature(v["temperature"]))
         wrule = (f"from the snow temperature: below {MELT_K - WET_BAND_K:.2f} K dry (0), else moist "
-                 f"({MOIST_LIQUID_WATER:.1%} by volume) (Fierz et al. 2009, liquid water content classes)")
+                 f"({MOIST_LIQUID_WATER:.1%} by volume) (Fierz et al. 2009, liquid water content classes); "
+                 f"outside {TEMPERATURE_VALID[0]:g}-{TEMPERATURE_VALID[1]:g} K a bad cell")
     else:
         lw = rho * 0.0
         wrule = "no temperature or liquid water in the grid: taken dry (0)"
@@ -280,7 +328,7 @@ def snow_layers(ds, mapping: dict[str, str] | None = None) -> Layers | None:
             lw = top_down(v["layer_liquid_water"].data) / (RHO_WATER * thick)
         wrule = "per layer: liquid water (kg/m2) / (1000 kg/m3 x layer thickness)"
     elif "layer_temperature" in v:
-        lw = wetness_from_temperature(top_down(v["layer_temperature"].data))
+        lw = wetness_from_temperature(top_down(checked_temperature(v["layer_temperature"])))
         wrule = (f"per layer from its temperature: below {MELT_K - WET_BAND_K:.2f} K dry (0), else moist "
                  f"({MOIST_LIQUID_WATER:.1%} by volume) (Fierz et al. 2009, liquid water content classes)")
     else:
@@ -304,6 +352,7 @@ def bulk_of_layers(lay: Layers):
     some = depth.where(depth > 0)
     rho = (dz * lay.density.where(snow, 0.0)).sum(LAYER, skipna=False) / some
     lw = (dz * lay.liquid_water.where(snow, 0.0)).sum(LAYER, skipna=False) / some
+    lw = lw.where(~(snow & (lay.liquid_water == BAD_TEMPERATURE)).any(LAYER), BAD_TEMPERATURE)
     desc = dict(lay.desc)
     desc["depth_rule"] = "bulk of the layers: depth = sum of the layer thicknesses"
     desc["density_rule"] = "bulk of the layers: depth-weighted mean density (mass per area / depth)"
@@ -320,8 +369,44 @@ MOIST_LIQUID_WATER = 0.015
 
 def wetness_from_temperature(temperature_k):
     """Liquid water volume fraction from the snow temperature, K (Fierz et al. 2009, the liquid water content
-    classes: dry snow is usually below 0 C, moist snow is at 0 C): 0 below 273.05 K, 0.015 (mid-'moist') above."""
-    return (temperature_k >= MELT_K - WET_BAND_K) * MOIST_LIQUID_WATER
+    classes: dry snow is usually below 0 C, moist snow is at 0 C): 0 below 273.05 K, 0.015 (mid-'moist') above;
+    a temperature outside cells.TEMPERATURE_VALID (or missing) gives cells.BAD_TEMPERATURE (NaN), which makes the
+    cell bad with that reason."""
+    wet = (temperature_k >= MELT_K - WET_BAND_K) * MOIST_LIQUID_WATER
+    ok = (temperature_k >= TEMPERATURE_VALID[0]) & (temperature_k <= TEMPERATURE_VALID[1])
+    if hasattr(wet, "where"):
+        return wet.where(ok, BAD_TEMPERATURE).where(np.isfinite(temperature_k))
+    return np.where(np.isfinite(temperature_k), np.where(ok, wet, BAD_TEMPERATURE), np.nan)
+
+
+CELSIUS_LOOKING = (-100.0, 30.0)
+"""Values of a temperature labelled K that read as degrees Celsius: every one below TEMPERATURE_VALID (no snow is
+that cold in kelvin), all within the range snow and air have in Celsius."""
+SAMPLE_VALUES = 1_000_000
+"""Most values of a temperature variable read to check its units against its values (its first time, strided)."""
+
+
+def checked_temperature(f: FoundVariable):
+    """The temperature variable ``f`` (in K) after a check of its values against its units: a variable labelled K
+    whose sampled values (the first step of every non-spatial dimension, strided to SAMPLE_VALUES) all lie in
+    CELSIUS_LOOKING is refused in one line (degrees Celsius labelled K: no snow is colder than 173 K, so such values
+    cannot be kelvin, and taking them as bad cells would hide a mislabelled file); values merely outside
+    TEMPERATURE_VALID make their cells bad (wetness_from_temperature)."""
+    da = f.data
+    sample = da
+    for d in da.dims:
+        if (d in da.coords and da[d].dtype.kind == "M") or str(d).lower().startswith(("time", "valid_time", "step")):
+            sample = sample.isel({d: 0})
+    per = max(1, int(round((max(1, sample.size) / SAMPLE_VALUES) ** (1.0 / max(1, sample.ndim)))))
+    sample = sample.isel({d: slice(None, None, per) for d in sample.dims})
+    vals = np.asarray(sample.values, dtype=float).ravel()
+    vals = vals[np.isfinite(vals)]
+    raw_units = f.units.strip()
+    if vals.size and raw_units in ("K", "kelvin", "Kelvin", "degK", "degrees_K") and \
+            CELSIUS_LOOKING[0] <= vals.min() and vals.max() <= CELSIUS_LOOKING[1]:
+        raise InputError(f"{f.name}.units", raw_units, f"the units of its values ({vals.min():.4g} to "
+                         f"{vals.max():.4g}: degrees Celsius, as no snow is colder than 173 K): units = 'degC'")
+    return da
 
 
 GRIB_SUFFIXES = (".grib", ".grib1", ".grib2", ".grb", ".grb1", ".grb2")
@@ -335,9 +420,12 @@ def open_grid(path, what: str = "FILE"):
     """Open any grid xarray opens (NetCDF, Zarr, GRIB through cfgrib), lazily; a missing file, a GRIB file without
     cfgrib or a file xarray cannot read is one line."""
     import xarray as xr
+
+    from .._files import check_regular
     p = Path(path)
     if not p.exists():
         raise InputError(what, str(path), "an existing NetCDF, Zarr or GRIB file")
+    check_regular(p, what, folder_ok=True)      # a Zarr store is a folder; no FIFO or device
     if p.suffix.lower() in GEOTIFF_SUFFIXES:
         raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (a GeoTIFF is read only as a --slope "
                          "raster: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
@@ -350,8 +438,21 @@ def open_grid(path, what: str = "FILE"):
             except ImportError:
                 raise InputError(what, str(path), "a GRIB file read through cfgrib, which is not installed (pip "
                                  "install 'snowwheel[maps]')") from None
-            return xr.open_dataset(p, engine="cfgrib", chunks={}, backend_kwargs={"indexpath": ""})
-        return xr.open_dataset(p, chunks={})     # lazy (Dask): chunks and samples read only what they need
+            import logging
+            logging.getLogger("cfgrib").setLevel(logging.CRITICAL)   # it logs a traceback per bad message
+            try:
+                return xr.open_dataset(p, engine="cfgrib", chunks={}, backend_kwargs={"indexpath": ""})
+            except Exception as exc:  # noqa: BLE001 - ecCodes raises its own kinds (a truncated message)
+                raise InputError(what, str(path), f"a GRIB file cfgrib reads ({type(exc).__name__}: "
+                                 f"{' '.join(str(exc).split())[:200]})") from None
+        # lazy (Dask): chunks and samples read only what they need; "auto" splits a contiguous variable into
+        # chunks of some 100 MB (with {} it would be one chunk, read whole for any part of it)
+        try:
+            return xr.open_dataset(p, chunks="auto")
+        except (NotImplementedError, ValueError):   # text variables (a map written as NetCDF): their own chunks
+            return xr.open_dataset(p, chunks={})
+    except InputError:
+        raise
     except (OSError, ValueError, RuntimeError) as exc:
         raise InputError(what, str(path), f"a grid xarray can open ({' '.join(str(exc).split())[:200]})") from None
 

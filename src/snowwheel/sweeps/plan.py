@@ -120,15 +120,7 @@ class SweepPlan:
         return math.prod(self.shape)
 
     def chunk_region(self, chunk_id: int) -> tuple[tuple[int, int], ...]:
-        if not 0 <= chunk_id < self.n_chunks:
-            raise IndexError(chunk_id)
-        pos = []
-        rest = chunk_id
-        for g in reversed(self.grid):
-            pos.append(rest % g)
-            rest //= g
-        pos.reverse()
-        return tuple((p * c, min((p + 1) * c, n)) for p, c, n in zip(pos, self.chunks, self.shape))
+        return chunk_region(self.shape, self.chunks, chunk_id)
 
     def chunk_size(self, chunk_id: int) -> int:
         return math.prod(b - a for a, b in self.chunk_region(chunk_id))
@@ -138,3 +130,18 @@ class SweepPlan:
         dim_params = tuple(tuple(self._per_dim[d][a:b]) for d, (a, b) in enumerate(region))
         return ChunkTask(chunk_id=chunk_id, region=region, fixed=dict(self.fixed), dim_params=dim_params,
                          passes=self.spec.passes, kind=self.spec.kind)
+
+
+def chunk_region(shape, chunks, chunk_id: int) -> tuple[tuple[int, int], ...]:
+    """The region ((start, stop) per dimension) of chunk ``chunk_id`` of a grid of ``shape`` in ``chunks``
+    (chunks numbered in C order)."""
+    grid = tuple(math.ceil(n / c) for n, c in zip(shape, chunks))
+    if not 0 <= chunk_id < math.prod(grid):
+        raise IndexError(chunk_id)
+    pos = []
+    rest = chunk_id
+    for g in reversed(grid):
+        pos.append(rest % g)
+        rest //= g
+    pos.reverse()
+    return tuple((p * c, min((p + 1) * c, n)) for p, c, n in zip(pos, chunks, shape))

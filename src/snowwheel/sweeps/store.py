@@ -24,6 +24,7 @@ import tempfile
 import warnings
 import zlib
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,7 +38,7 @@ from ..errors import InputError
 warnings.filterwarnings("ignore", message=r"Object at _snowwheel is not recognized as a component of a Zarr")
 from .fields import (ERROR_KINDS, IMMOBILIZED, MACHINE_CASE_ARRAYS, MACHINE_FIELDS, NOT_COMPUTED, PASS_FIELDS,
                      REASON_CLASSES, REASON_WIDTH, REGIMES, VERDICTS, flag_meanings)
-from .plan import SweepPlan
+from .plan import SweepPlan, chunk_region
 from .spec import PARAMETERS, dim_name
 
 META_DIR = "_snowwheel"
@@ -314,6 +315,8 @@ class SweepStore:
         self.durable = durable
         self.read_only = read_only
         self.done_dir = self.path / META_DIR / "done"
+        self.faults: dict[int, str] = {}
+        """What verify found wrong, by chunk."""
         try:
             names, self.case_arrays = store_arrays(plan)
             g = zarr.open_group(str(self.path), mode="r" if read_only else "r+", zarr_format=2)
@@ -421,9 +424,11 @@ class SweepStore:
             if not (name.startswith("c") and name.endswith(".json")):
                 continue
             cid = int(name[1:-5]) if name[1:-5].isdigit() else -1
-            if 0 <= cid < self.plan.n_chunks and self._marker_sound(cid):
+            why = self._marker_fault(cid) if 0 <= cid < self.plan.n_chunks else "a marker of no chunk of the store"
+            if not why:
                 good.add(cid)
                 continue
+            self.faults[cid] = why
             bad += 1
             if not self.read_only:
                 (self.done_dir / name).unlink(missing_ok=True)
@@ -431,24 +436,27 @@ class SweepStore:
             fsync_path(self.done_dir)
         return good, bad
 
-    def _marker_sound(self, cid: int) -> bool:
+    def _marker_fault(self, cid: int) -> str:
+        """'' where chunk ``cid``'s marker is sound and its data match the checksums, else what is wrong."""
         try:
             info = json.loads(self.marker(cid).read_text(encoding="utf-8"))
-            region = [list(r) for r in self.plan.chunk_region(cid)]
-            if not isinstance(info, dict) or info.get("chunk") != cid or info.get("region") != region:
-                return False
-            sums = info["checksums"]
-            if set(sums) != set(self.arrays):
-                return False
-            for k in ("cases", "solved_cases", "ground_cases", "ground_passes"):
-                if not isinstance(info[k], int):
-                    return False
-            if not isinstance(info["errors"], dict):
-                return False
+        except (OSError, ValueError):
+            return "its marker cannot be read"
+        region = [list(r) for r in self.plan.chunk_region(cid)]
+        if not isinstance(info, dict) or info.get("chunk") != cid or info.get("region") != region:
+            return "its marker names another chunk"
+        sums = info.get("checksums")
+        if not isinstance(sums, dict) or set(sums) != set(self.arrays):
+            return "its marker has no checksums of its arrays"
+        if not all(isinstance(info.get(k), int) for k in ("cases", "solved_cases", "ground_cases", "ground_passes")) \
+                or not isinstance(info.get("errors"), dict):
+            return "its marker is incomplete"
+        try:
             block = self._read_region(tuple(slice(a, b) for a, b in region))
-        except Exception:  # noqa: BLE001 - unreadable marker or chunk (zarr and codecs raise many kinds)
-            return False
-        return all(checksum(block[n]) == sums[n] for n in self.arrays)
+        except Exception as exc:  # noqa: BLE001 - an unreadable chunk (zarr and codecs raise many kinds)
+            return f"its data cannot be read ({type(exc).__name__})"
+        differ = [n for n in self.arrays if checksum(block[n]) != sums[n]]
+        return f"{', '.join(differ)} differ from their checksums" if differ else ""
 
     def write_chunk(self, chunk_id: int, block: dict[str, np.ndarray], *, wall_s: float = 0.0) -> dict[str, Any]:
         """Write one chunk's arrays into its Zarr region, make them durable, then write its done-marker
@@ -592,14 +600,89 @@ def to_netcdf(store: Path, out: Path) -> None:
         ds.close()
 
 
-def open_results(path: str | os.PathLike, *, decode: bool = True):
+class _ManifestPlan:
+    """What a store's manifest says of its sweep's chunks: the reader's stand-in for the SweepPlan that
+    SweepStore checks chunks against (a reader has the store, not the sweep file)."""
+
+    def __init__(self, manifest: dict, kind: str):
+        self.shape = tuple(int(n) for n in manifest["shape"])
+        self.chunks = tuple(int(n) for n in manifest["chunks"])
+        self.dims = tuple(manifest["dims"])
+        self.n_chunks = math.prod(math.ceil(n / c) for n, c in zip(self.shape, self.chunks))
+        if len(self.shape) != len(self.chunks) or self.n_chunks != manifest["n_chunks"]:
+            raise ValueError("the manifest's chunk grid does not add up")
+        self.spec = _ManifestSpec(kind=kind, passes=int(manifest["passes"]))
+
+    def chunk_region(self, chunk_id: int):
+        return chunk_region(self.shape, self.chunks, chunk_id)
+
+
+@dataclass(frozen=True)
+class _ManifestSpec:
+    kind: str
+    passes: int
+
+
+def _ranges(ids) -> str:
+    """'0-3, 7' for [0, 1, 2, 3, 7]."""
+    out, ids = [], sorted(ids)
+    for k in ids:
+        if out and k == out[-1][1] + 1:
+            out[-1][1] = k
+        else:
+            out.append([k, k])
+    return ", ".join(f"{a}" if a == b else f"{a}-{b}" for a, b in out)
+
+
+def check_store(path: str | os.PathLike, *, what: str = "results") -> None:
+    """Check a sweep store before anything reads it: its manifest and Zarr metadata readable, every chunk
+    with a sound done-marker whose checksums its data match (SweepStore.verify, read-only: nothing is changed),
+    and the store finished. Anything else is one InputError line naming the chunks and the ``--resume`` that
+    recomputes them (a bit flip, swapped, copied, deleted, truncated or zero-filled chunk files; unreadable,
+    misplaced or incomplete markers; a deleted markers folder; damaged metadata; a store never finished)."""
+    p = Path(path)
+    mend = f"`snowwheel sweep SWEEP_FILE -o {p} --resume` recomputes them"
+    m = read_manifest(p)
+    if m is None:
+        raise InputError(what, str(p), "a snowwheel sweep store with a readable manifest (_snowwheel/manifest.json;"
+                         " --overwrite rebuilds one that lost it)")
+    try:
+        plan = _ManifestPlan(m, "machine" if (p / "verdict").is_dir() else "towed")
+        store = SweepStore(p, plan, read_only=True)
+    except DamagedMetadata as exc:
+        raise InputError(what, str(p), f"a readable sweep store (its Zarr metadata is damaged: {exc}; "
+                         f"`snowwheel sweep SWEEP_FILE -o {p} --resume` rebuilds them)") from None
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(what, str(p), f"a sweep store whose manifest can be read ({exc}; --overwrite rebuilds "
+                         "it)") from None
+    good, _ = store.verify()
+    missing = sorted(set(range(plan.n_chunks)) - good - set(store.faults))
+    if store.faults or missing:
+        parts = [f"chunk {c}: {why}" for c, why in sorted(store.faults.items())[:4]]
+        if len(store.faults) > 4:
+            parts.append(f"{len(store.faults) - 4} more damaged")
+        if missing:
+            parts.append(f"chunk{'s' if len(missing) > 1 else ''} {_ranges(missing)} not done (no done-marker)")
+        n = len(store.faults) + len(missing)
+        raise InputError(what, str(p), f"a complete, undamaged sweep store ({n} of {plan.n_chunks} chunks unsound: "
+                         f"{'; '.join(parts)}); {mend}")
+    if store.recorded_summary() is None:
+        raise InputError(what, str(p), f"a finished sweep store (every chunk is done but it was never finished: "
+                         f"complete = 0); `snowwheel sweep SWEEP_FILE -o {p} --resume` finishes it")
+
+
+def open_results(path: str | os.PathLike, *, decode: bool = True, check: bool = True):
     """Open a sweep result (Zarr or NetCDF) as an xarray Dataset; ``decode`` turns the regime and
-    error-kind codes into strings (``""`` regime = not solved, ``"not_computed"`` = chunk not done)."""
+    error-kind codes into strings (``""`` regime = not solved, ``"not_computed"`` = chunk not done). A Zarr
+    store is checked first (``check_store``: every chunk against its marker's checksums; ``check=False`` skips
+    it, e.g. to look at an unfinished store)."""
     import xarray as xr
 
     p = Path(path)
     if not is_netcdf(p) and read_manifest(p) is None:
         raise InputError("results", str(p), "a snowwheel sweep store (.zarr) or NetCDF result")
+    if check and not is_netcdf(p):
+        check_store(p)
     try:
         ds = xr.open_dataset(p, engine="netcdf4") if is_netcdf(p) else xr.open_zarr(str(p), consolidated=True)
     except Exception as exc:  # noqa: BLE001 - damaged files: the readers raise many kinds
