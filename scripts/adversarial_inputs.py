@@ -431,13 +431,16 @@ def cases(tmp: Path) -> list[Case]:
         ("units metres", {"units": "m"}),
         ("three bands", {"tags": {277: (3, [3])}}),
         ("strip offset past the end", {"tags": {273: (4, [10 ** 9])}}),
-        ("strip byte count past the end", {"tags": {279: (4, [10 ** 9])}}),
         ("does not cover the map", {"tie": (10.0, 10.0)}),
     ]:
         add(Case("GeoTIFF slope", name, gt(name.replace(" ", "_").replace("/", "-"), **kw), names=("slope",)))
+    # GDAL reads a strip only to the raster's declared size, and recounts a bogus StripByteCounts from the image's
+    # size (as libtiff does): both are read as the rasters they declare, without a blow-up
     add(Case("GeoTIFF slope", "Deflate bomb (600 MB from 5 x 5)", mp(ok, T / "bomb.zarr", "--slope",
-                                                                    str(T / "bomb.tif")), names=("slope",),
+                                                                    str(T / "bomb.tif")), expect="answer",
              setup=lambda: _bomb(T / "bomb.tif")))
+    add(Case("GeoTIFF slope", "strip byte count past the end", gt("sbc", tags={279: (4, [10 ** 9])}),
+             expect="answer"))
     add(Case("GeoTIFF slope", "GeoTIFF /dev/zero (a .tif link)", mp(ok, T / "dz.zarr", "--slope", str(T / "zero.tif")),
              names=("slope",), setup=lambda: (T / "zero.tif").exists() or os.symlink("/dev/zero", T / "zero.tif")))
     add(Case("GeoTIFF slope", "GeoTIFF FIFO", mp(ok, T / "gf.zarr", "--slope", fifo("slope.tif")), names=("slope",)))

@@ -32,11 +32,12 @@ _NOT_REGULAR = ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
                 (stat.S_ISSOCK, "a socket"))
 
 
-def check_regular(path, kind: str, *, folder_ok: bool = False) -> os.stat_result:
+def check_regular(path, kind: str, *, folder_ok: bool = False, noun: str | None = None) -> os.stat_result:
     """The stat of ``path`` (links followed) if it is a regular file (or, with ``folder_ok``, a folder: a Zarr
-    store); a FIFO, a device or a socket is one InputError line, read never (a FIFO's open blocks, /dev/zero never
-    ends). A missing path raises FileNotFoundError for the caller to name."""
-    what = kind if kind.endswith("file") else f"{kind} file"
+    store); a FIFO, a device or a socket is one InputError line naming ``kind`` (``noun``: what the file is, by
+    default the kind's file), read never (a FIFO's open blocks, /dev/zero never ends). A missing path raises
+    FileNotFoundError for the caller to name."""
+    what = noun or (kind if kind.endswith("file") else f"{kind} file")
     st = os.stat(path)
     if stat.S_ISREG(st.st_mode) or (folder_ok and stat.S_ISDIR(st.st_mode)):
         return st
@@ -133,6 +134,20 @@ def _probe(folder, kind: str, name: str) -> None:
         os.unlink(tmp)
     except OSError as exc:
         raise InputError(kind, name, f"a path in a writable folder ({folder}: {exc.strerror or exc})") from None
+
+
+def check_not_input(output, inputs: dict, kind: str = "output") -> None:
+    """InputError unless the output path ``output`` is none of ``inputs`` ({what: path or None}), nor a folder
+    holding one, nor inside one (a Zarr store is a folder): an output may never replace what the same command
+    reads. Paths are compared after resolving links, '..' and relative names."""
+    out = os.path.realpath(output)
+    for what, path in inputs.items():
+        if path is None or not isinstance(path, (str, os.PathLike)) or not os.path.exists(path):
+            continue
+        src = os.path.realpath(path)
+        if out == src or src.startswith(out + os.sep) or out.startswith(src + os.sep):
+            raise InputError(kind, str(output), f"a path that is not the {what} this command reads ({path}): "
+                             "an output never replaces its own input")
 
 
 def check_folder_writable(path, kind: str = "output folder") -> Path:

@@ -258,7 +258,7 @@ def test_slope_constant_and_raster(example_nc, tmp_path):
     raster.slope.attrs["units"] = "K"
     raster.to_netcdf(tmp_path / "kelvin.nc")
     (tmp_path / "slope.tif").write_bytes(b"II*\x00")
-    for f, text in (("moved.nc", "does not cover the map"), ("slope.tif", "ends inside its header"),
+    for f, text in (("moved.nc", "does not cover the map"), ("slope.tif", "Cannot read TIFF header"),
                     ("kelvin.nc", "slope.units = 'K' is invalid")):
         with pytest.raises(InputError) as e:
             _exact(example_nc, tmp_path / f"x{f}.zarr", slope=tmp_path / f)

@@ -24,9 +24,15 @@ def plot_map(store: Path, var: str, time: str | None, out: Path) -> Path:
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
+    from .._files import check_not_input
     from ..errors import InputError
+    from ..maps.store import check_store
     from ..viz._common import format_of, new_figure, save_figure
     format_of(out)
+    check_not_input(out, {"map store": store})
+    if not Path(store).is_dir():
+        raise InputError("STORE", str(store), "a map store written by snowwheel map (a Zarr folder)")
+    check_store(store)                  # every chunk against its checksums, and finished
     try:
         ds = xr.open_zarr(store, consolidated=True)
     except (OSError, ValueError, KeyError) as exc:
@@ -99,10 +105,12 @@ def register(app: typer.Typer) -> None:
                                                      "the chunks and the check (or --exact's cells)"),
         resume: bool = typer.Option(False, "--resume", help="continue an interrupted map: only missing chunks"),
         overwrite: bool = typer.Option(False, "--overwrite", help="replace an existing map store"),
-        check: int = typer.Option(500, "--check", help="cells sampled to measure the emulator's error (3,000 "
-                                  "bound a 0.1 % share of differing verdicts at 95 %)"),
+        check: Optional[int] = typer.Option(None, "--check", help="cells sampled to measure the emulator's error "
+                                            "(default 500; 3,000 bound a 0.1 % share of differing verdicts at 95 %; "
+                                            "none with --exact)"),
         chunk_cells: int = typer.Option(2000, "--chunk-cells", help="cells (all times) per chunk"),
-        max_solves: int = typer.Option(3000, "--max-solves", help="most full-model solves of the emulator's table"),
+        max_solves: Optional[int] = typer.Option(None, "--max-solves", help="most full-model solves of the "
+                                                 "emulator's table (default 3000; none with --exact)"),
         table: Optional[Path] = typer.Option(None, "--table", help="reuse the emulator table of another map (its "
                                              "store, or its _snowwheel/emulator.json) of this machine and passes"),
         layers: Optional[str] = typer.Option(None, "--layers", help="a layered grid with the emulator: hybrid (the "

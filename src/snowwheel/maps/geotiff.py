@@ -69,13 +69,16 @@ def read_geotiff(path) -> GeoTiff:
     without georeferencing, a rotated one, one past the limits or one GDAL does not read is one InputError line."""
     p = Path(path)
     try:
-        size = check_regular(p, "slope").st_size
+        size = check_regular(p, "slope", noun="GeoTIFF file").st_size
     except FileNotFoundError:
         _refuse(p, "an existing GeoTIFF file")
     if size > MAX_BYTES:
         _refuse(p, f"a GeoTIFF of at most {MAX_BYTES:,} bytes (it has {size:,})")
     logging.getLogger("rasterio").setLevel(logging.CRITICAL)   # GDAL's messages come back in the exception
-    with warnings.catch_warnings():              # rasterio's (e.g. NotGeoreferencedWarning): the refusal says it
+    import rasterio
+    # rasterio's handler takes GDAL's messages (else GDAL prints its warnings to stderr): they come back in the
+    # exception; rasterio's Python warnings (e.g. NotGeoreferencedWarning) are said by the refusal
+    with warnings.catch_warnings(), rasterio.Env():
         warnings.simplefilter("ignore")
         return _read(p)
 

@@ -16,6 +16,7 @@ import importlib
 import itertools
 import json
 import math
+import os
 import shutil
 import zlib
 from dataclasses import dataclass
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from .._files import check_not_input
 from ..errors import InputError
 from .cells import NEAR_BULK_DENSITY, NEAR_BULK_WATER, NUMBERS, VERDICTS, CellInput, cell_layers, \
     check_layers_method, check_passes, classify_codes, classify_input, machine_cell, near_bulk
@@ -35,6 +37,8 @@ from .store import META, REASON_WIDTH, VERDICT_DTYPE, MapStore, chunk_bytes, cre
     read_manifest, reason_width
 from .variables import LAYER, open_grid, read_slope, snow_inputs, snow_layers
 
+MAX_SOLVES_LIMIT = 1_000_000
+"""Most full-model solves a map's emulator table may be allowed (--max-solves)."""
 CHECK_SAMPLE = 500
 """Cells of a map the emulator's error check solves with the full model by default (no disagreement in 500 bounds
 the share of differing verdicts below 0.6 % at 95 %; 3,000 are needed to bound it below 0.1 %)."""
@@ -187,8 +191,8 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
             slope=None,
             slope_regrid: str = "linear", slope_units: str | None = None,
             scheduler: str | None = None, workers: int | None = None, processes: int | None = None,
-            resume: bool = False, overwrite: bool = False, check_sample: int = CHECK_SAMPLE, seed: int = 0,
-            chunk_cells: int = 2000, max_solves: int = MAX_SOLVES, table=None, layers_method: str | None = None,
+            resume: bool = False, overwrite: bool = False, check_sample: int | None = None, seed: int = 0,
+            chunk_cells: int = 2000, max_solves: int | None = None, table=None, layers_method: str | None = None,
             progress=None) -> MapSummary:
     """Map ``machine``'s verdict over the grid at ``path`` into the Zarr store ``output`` (docs/maps.md);
     ``slope``: None (level), a grade ('10%', '5 deg', 0.1) or a grid file with a slope variable; ``table``: an
@@ -213,8 +217,25 @@ def run_map(path, output, *, machine, passes: int = 1, exact: bool = False, mapp
     m = resolve_machine(machine)
     if not 1 <= chunk_cells <= 10 ** 7:
         raise InputError("chunk_cells", chunk_cells, "1 to 10^7")
-    if not 0 <= check_sample <= 10 ** 5:
+    if exact and check_sample:
+        raise InputError("check_sample", check_sample, "none with --exact (the check measures the emulator's "
+                         "error; the full model in every cell has none)")
+    check_sample = CHECK_SAMPLE if check_sample is None else check_sample
+    if isinstance(check_sample, bool) or not 0 <= check_sample <= 10 ** 5:
         raise InputError("check_sample", check_sample, "0 to 100000")
+    if exact and max_solves is not None:
+        raise InputError("max_solves", max_solves, "none with --exact (it bounds the emulator's table; the full "
+                         "model in every cell builds none)")
+    max_solves = MAX_SOLVES if max_solves is None else max_solves
+    if isinstance(max_solves, bool) or not 1 <= max_solves <= MAX_SOLVES_LIMIT:
+        raise InputError("max_solves", max_solves, f"an integer 1 to {MAX_SOLVES_LIMIT:,} (full-model solves of "
+                         "the emulator's table)")
+    if exact and table is not None:
+        raise InputError("table", str(table), "none with --exact (the full model in every cell uses no emulator "
+                         "table)")
+    check_not_input(output, {"grid": path, "mapping file": mapping, "slope raster": slope,
+                             "emulator table": table if isinstance(table, (str, os.PathLike)) else None})
+    check_not_input(work_path(Path(output)), {"grid": path, "mapping file": mapping, "slope raster": slope})
     if processes is not None and (isinstance(processes, bool) or not isinstance(processes, int)
                                   or not 1 <= processes <= 1024 or workers is not None or scheduler is not None):
         raise InputError("processes", processes, "an integer 1 to 1024, without workers or a scheduler")
@@ -359,8 +380,10 @@ def _given_table(table, m, passes) -> Table:
     if not isinstance(table, Table):
         p = Path(table)
         p = p / META / "emulator.json" if p.is_dir() else p
+        from .._files import read_text
+        text = read_text(p, "table", limit=256 * 1024 * 1024)     # a regular file, not a FIFO or device
         try:
-            table = Table.from_json(p.read_text(encoding="utf-8"))
+            table = Table.from_json(text)
         except (OSError, ValueError, KeyError, TypeError):
             raise InputError("table", str(p), "an emulator table (a map store's _snowwheel/emulator.json)") from None
     if table.machine != m.name or table.passes != passes:

@@ -179,18 +179,82 @@ class MapStore:
 
     def verified(self, k: int, a: int, b: int) -> bool:
         """A chunk is done when its marker names it and its region, and every variable's chunk file matches the
-        marker's CRC-32."""
+        marker's CRC-32; a marker that does not is removed (the chunk is computed again)."""
+        if not self.fault(k, a, b):
+            return True
+        self._marker(k).unlink(missing_ok=True)
+        return False
+
+    def fault(self, k: int, a: int, b: int) -> str:
+        """'' where chunk ``k`` (rows ``a`` to ``b``) is done and sound, else what is wrong (nothing is changed)."""
         marker = self._marker(k)
+        if not marker.exists():
+            return "not done (no done-marker)"
         try:
             mk = json.loads(marker.read_text(encoding="utf-8"))
-            if mk.get("chunk") != k or mk.get("rows") != [a, b] or set(mk["checksums"]) != set(self.layout):
-                raise ValueError
-            if any(zlib.crc32(self._file(n, a).read_bytes()) != c for n, c in mk["checksums"].items()):
-                raise ValueError
-            return True
-        except (OSError, ValueError, KeyError, TypeError):
-            marker.unlink(missing_ok=True)
-            return False
+        except (OSError, ValueError):
+            return "its marker cannot be read"
+        if not isinstance(mk, dict) or mk.get("chunk") != k or mk.get("rows") != [a, b]:
+            return "its marker names another chunk"
+        sums = mk.get("checksums")
+        if not isinstance(sums, dict) or set(sums) != set(self.layout):
+            return "its marker has no checksums of its variables"
+        differ = []
+        for n, c in sums.items():
+            try:
+                ok = zlib.crc32(self._file(n, a).read_bytes()) == c
+            except OSError:
+                ok = False
+            if not ok:
+                differ.append(n)
+        return f"{', '.join(differ)} differ from their checksums" if differ else ""
+
+
+def check_store(out: Path, what: str = "STORE") -> dict:
+    """Check a map store before anything reads it (map-plot, --table): its manifest, every chunk's done-marker and
+    the CRC-32 of each chunk file (MapStore.fault: nothing is changed), and ``complete = 1``. Damage or an
+    unfinished store is one InputError line naming the chunks and the ``snowwheel map ... --resume`` that mends
+    them. Returns the manifest."""
+    out = Path(out)
+    mend = f"`snowwheel map GRID --machine M -o {out} --resume` with the map's own options recomputes them"
+    mf = read_manifest(out)
+    if mf is None:
+        raise InputError(what, str(out), "a map store written by snowwheel map (its _snowwheel/manifest.json "
+                         "cannot be read)")
+    try:
+        dims, shape, rows = list(mf["dims"]), [int(n) for n in mf["shape"]], int(mf["rows"])
+        names = [n for n in ("verdict", "reason", *NUMBERS, "reason_node") if (out / n / ".zarray").exists()]
+        row_dim = dims[-2]
+        ny = shape[dims.index(row_dim)]
+    except (KeyError, TypeError, ValueError, IndexError):
+        raise InputError(what, str(out), "a map store whose manifest can be read (--overwrite rebuilds one)") \
+            from None
+    store = MapStore(out, dims, row_dim, names)
+    faults = {}
+    for k, a in enumerate(range(0, ny, rows)):
+        why = store.fault(k, a, min(a + rows, ny))
+        if why:
+            faults[k] = why
+    if faults:
+        missing = [k for k, w in faults.items() if w.startswith("not done")]
+        damaged = {k: w for k, w in faults.items() if k not in missing}
+        parts = [f"chunk {k}: {w}" for k, w in list(damaged.items())[:4]]
+        if len(damaged) > 4:
+            parts.append(f"{len(damaged) - 4} more damaged")
+        if missing:
+            from ..sweeps.store import chunk_ranges
+            parts.append(f"chunk{'s' if len(missing) > 1 else ''} {chunk_ranges(missing)} not done (no done-marker)")
+        n_chunks = len(range(0, ny, rows))
+        raise InputError(what, str(out), f"a complete, undamaged map store ({len(faults)} of {n_chunks} chunks "
+                         f"unsound: {'; '.join(parts)}); {mend}")
+    try:
+        complete = json.loads((out / ".zattrs").read_text(encoding="utf-8")).get("complete")
+    except (OSError, ValueError, AttributeError):
+        complete = None
+    if complete != 1:
+        raise InputError(what, str(out), f"a finished map store (every chunk is done but it was never finished: "
+                         f"complete = {complete}); {mend.replace('recomputes them', 'finishes it')}")
+    return mf
 
 
 def finish_store(out: Path, dims, check, table_notes=(), layers=None) -> tuple[dict, dict | None]:

@@ -425,7 +425,7 @@ def open_grid(path, what: str = "FILE"):
     p = Path(path)
     if not p.exists():
         raise InputError(what, str(path), "an existing NetCDF, Zarr or GRIB file")
-    check_regular(p, what, folder_ok=True)      # a Zarr store is a folder; no FIFO or device
+    check_regular(p, what, folder_ok=True, noun="grid file")      # a Zarr store is a folder; no FIFO or device
     if p.suffix.lower() in GEOTIFF_SUFFIXES:
         raise InputError(what, str(path), "a NetCDF, Zarr or GRIB grid (a GeoTIFF is read only as a --slope "
                          "raster: convert it first, e.g. gdal_translate -of netCDF in.tif out.nc)")
@@ -474,6 +474,10 @@ def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: s
     from ..machines.machine import parse_grade
     if regrid not in SLOPE_REGRID:
         raise InputError("slope_regrid", regrid, "linear (bilinear) or nearest")
+    if spec is None or not Path(str(spec)).exists():
+        if units is not None:
+            raise InputError("slope_units", units, "none without a slope raster (they are the units of a raster "
+                             "that names none; a grade carries its own: 10%, 5 deg)")
     if spec is None:
         return None, "level ground (no slope given)"
     p = Path(str(spec))

@@ -623,7 +623,7 @@ class _ManifestSpec:
     passes: int
 
 
-def _ranges(ids) -> str:
+def chunk_ranges(ids) -> str:
     """'0-3, 7' for [0, 1, 2, 3, 7]."""
     out, ids = [], sorted(ids)
     for k in ids:
@@ -662,7 +662,7 @@ def check_store(path: str | os.PathLike, *, what: str = "results") -> None:
         if len(store.faults) > 4:
             parts.append(f"{len(store.faults) - 4} more damaged")
         if missing:
-            parts.append(f"chunk{'s' if len(missing) > 1 else ''} {_ranges(missing)} not done (no done-marker)")
+            parts.append(f"chunk{'s' if len(missing) > 1 else ''} {chunk_ranges(missing)} not done (no done-marker)")
         n = len(store.faults) + len(missing)
         raise InputError(what, str(p), f"a complete, undamaged sweep store ({n} of {plan.n_chunks} chunks unsound: "
                          f"{'; '.join(parts)}); {mend}")

@@ -14,11 +14,14 @@
 - ``GET  /openapi.json``            this API, documented
 
 Bounds: request bodies over ``max_body`` bytes answer 413 (declared or chunked); more than
-``max_requests`` requests at once answer 503 with ``Retry-After``; a solve runs in a small thread pool under
-``solve_timeout`` seconds (504 past it; 503 when no worker frees within that time, e.g. all are stuck);
-passes ≤ 50 (422). Bad input (a value out of the model's range, NaN, ±Infinity, 1e400, a lone surrogate,
-a snow file nested too deeply) answers 422 with the field named in ``detail[].loc``; every reply is JSON
-that any client can parse.
+``max_requests`` requests at once answer 503 with ``Retry-After``; a solve (a drive, a passes case, a figure)
+runs off the event loop in a small thread pool (``workers``; the compiled kernels release the GIL) under
+``solve_timeout`` seconds (504 past it); at most as many requests as workers wait for one, and a request past
+them answers 503 with ``Retry-After: 1`` at once (503 with ``Retry-After: 5`` when no worker frees within the
+timeout, e.g. all are stuck); passes ≤ 50 (422). Bad input (a value out of the model's range, NaN,
+±Infinity, 1e400, a JSON boolean or string where a number belongs, a lone surrogate, a snow file nested too
+deeply, a tyre marking that reads as no tyre) answers 422 with the field named in ``detail[].loc``; every reply
+is JSON that any client can parse.
 """
 from __future__ import annotations
 
@@ -150,8 +153,12 @@ def _writable(obj):
 class _Solver:
     """Thread pool + LRU cache of solved cases (solves are deterministic)."""
 
-    def __init__(self, workers: int, timeout: float, cache_size: int):
+    def __init__(self, workers: int, timeout: float, cache_size: int, queue: int | None = None):
         self.pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="snowwheel-solve")
+        self.queue = workers if queue is None else queue
+        """Most requests waiting for a worker; one more is answered 503 at once (a bounded wait: an answer
+        within about (1 + queue / workers) solves, never the whole crowd's)."""
+        self.waiting = 0
         self.timeout = timeout
         self.cache: OrderedDict[str, Any] = OrderedDict()
         self.cache_size = cache_size
@@ -187,10 +194,15 @@ class _Solver:
         if self._slots is None:
             self._slots = asyncio.Semaphore(self.workers)
         slots = self._slots
+        if slots.locked() and self.waiting >= self.queue:     # over capacity: 503 with Retry-After now
+            raise _Busy(1)
+        self.waiting += 1
         try:   # wait for a free worker, but not for ever: a worker may be stuck in a solve that timed out
             await asyncio.wait_for(slots.acquire(), timeout=self.timeout)
         except asyncio.TimeoutError:
-            raise _Busy() from None
+            raise _Busy(5) from None
+        finally:
+            self.waiting -= 1
 
         def job():
             try:
@@ -218,7 +230,8 @@ class _Solver:
 
 
 class _Busy(Exception):
-    pass
+    def __init__(self, retry_after: int):
+        self.retry_after = retry_after
 
 
 class _Timeout(Exception):
@@ -329,7 +342,7 @@ def create_app(*, max_body: int = MAX_BODY, solve_timeout: float = SOLVE_TIMEOUT
 
     @app.exception_handler(_Busy)
     async def _busy(request: Request, exc: _Busy):
-        return JSONResponse(status_code=503, headers={"Retry-After": "5"},
+        return JSONResponse(status_code=503, headers={"Retry-After": str(exc.retry_after)},
                             content={"detail": "every solver is busy; try again shortly"})
 
     async def solved(req: PassesRequest):

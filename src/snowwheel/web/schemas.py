@@ -73,7 +73,7 @@ class PassesRequest(BaseModel):
     """One case of the pass model. Give ``snow`` (a built-in name) or ``snow_toml`` (a snow file's text) with
     ``depth_m``, or ``snowpack_toml`` (a snowpack file's text: the layers give the snows and the depth)."""
 
-    model_config = ConfigDict(extra="forbid", json_schema_extra={
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={
         "examples": [{"snow": "M1", "depth_m": 0.15, "passes": 6}]})
 
     snow: str | None = Field(None, max_length=32, description="built-in snow type, e.g. M1 … M6")
@@ -243,7 +243,7 @@ class DriveRequest(BaseModel):
     ``snow`` (a built-in name) or ``snow_toml`` (a snow file's text) with ``depth_m``; the slope in percent
     and the external drawbar load. The answer is ``snowwheel drive --format json``."""
 
-    model_config = ConfigDict(extra="forbid", json_schema_extra={
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={
         "examples": [{"machine": "forwarder-8w", "snow": "M3", "depth_m": 0.4, "slope_pct": 10}]})
 
     machine: str | None = Field(None, max_length=64, description="built-in machine (GET /api/machines)")
