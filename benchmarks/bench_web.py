@@ -1,6 +1,13 @@
-"""Load test of the web API on loopback: N requests to POST /api/passes, errors and latency percentiles.
+"""Load test of the web API on loopback: N requests to POST /api/passes, errors and latency percentiles; or
+drives (POST /api/drive) from N clients for a while, each case a new solve, against one drive's time alone.
 
     .venv/bin/python benchmarks/bench_web.py [--requests 1000] [--concurrency 8] [--distinct 18]
+    .venv/bin/python benchmarks/bench_web.py --drive [--concurrency 16] [--duration 30]
+
+``--drive``: first the time of one drive alone (the median of 5, one at a time, each a new case), then
+``--concurrency`` clients post new drive cases for ``--duration`` seconds; a 503 (over capacity) is counted and
+retried after its Retry-After. Printed: p50 / p99 of the answered requests (one attempt: what the server took to
+answer it) and of the whole wait including the 503s, their ratio to one drive's time, and the 503s.
 
 Starts ``snowwheel serve`` on a free 127.0.0.1 port (a separate process, as a planner would run it),
 waits for it, then sends the requests from ``--concurrency`` threads. The bodies cycle through
@@ -87,8 +94,82 @@ def pct(sorted_ms: list[float], q: float) -> float:
     return sorted_ms[k]
 
 
+MACHINES = ("forwarder-8w", "harvester-6w", "light-4x4", "farm-tractor-trailer")
+
+
+def drive_case(i: int) -> dict:
+    """Drive case i: a machine, a snow and a depth in 1 mm steps (every i a different case: no cache hits)."""
+    return {"machine": MACHINES[i % len(MACHINES)], "snow": f"M{1 + (i // 4) % 6}",
+            "depth_m": round(0.15 + 0.001 * (i % 300), 3), "slope_pct": float((i // 1200) % 10)}
+
+
+def drive_load(url: str, clients: int, duration: float) -> int:
+    counter = iter(range(10 ** 9))
+    lock = threading.Lock()
+
+    def next_case() -> dict:
+        with lock:
+            return drive_case(next(counter))
+
+    c = httpx.Client(base_url=url, timeout=120.0)
+    alone = []
+    for _ in range(5):                         # one drive's time, one at a time
+        t0 = time.perf_counter()
+        r = c.post("/api/drive", json=next_case())
+        alone.append((time.perf_counter() - t0) * 1000.0)
+        if r.status_code != 200:
+            raise SystemExit(f"a drive alone answered HTTP {r.status_code}: {r.text[:300]}")
+    one = statistics.median(alone)
+    answered, whole, busy, errors = [], [], [0], []
+    stop = time.perf_counter() + duration
+
+    def client() -> None:
+        cl = httpx.Client(base_url=url, timeout=120.0)
+        while time.perf_counter() < stop:
+            body, t_first = next_case(), time.perf_counter()
+            while True:
+                t0 = time.perf_counter()
+                try:
+                    r = cl.post("/api/drive", json=body)
+                except httpx.HTTPError as exc:
+                    errors.append(repr(exc))
+                    break
+                t1 = time.perf_counter()
+                if r.status_code == 503 and r.headers.get("retry-after"):
+                    with lock:
+                        busy[0] += 1
+                    time.sleep(float(r.headers["retry-after"]))
+                    continue
+                with lock:
+                    if r.status_code == 200:
+                        answered.append((t1 - t0) * 1000.0)
+                        whole.append((t1 - t_first) * 1000.0)
+                    else:
+                        errors.append(f"HTTP {r.status_code}: {r.text[:200]}")
+                break
+    t_start = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=clients) as pool:
+        list(pool.map(lambda _: client(), range(clients)))
+    wall = time.perf_counter() - t_start
+    a, w = sorted(answered), sorted(whole)
+    print(f"bench_web --drive: {clients} clients for {duration:g} s, POST /api/drive to {url}, each a new case")
+    print(f"  one drive alone: median {one:.0f} ms (of {', '.join(f'{x:.0f}' for x in alone)})")
+    print(f"  answered {len(a)} in {wall:.1f} s ({len(a) / wall:.2f} drives/s), 503 Retry-After {busy[0]}, "
+          f"errors {len(errors)}")
+    if a:
+        print(f"  answered request: p50 {pct(a, 50):.0f} ms ({pct(a, 50) / one:.2f} x one drive), p99 "
+              f"{pct(a, 99):.0f} ms ({pct(a, 99) / one:.2f} x)")
+        print(f"  whole wait with the 503s: p50 {pct(w, 50):.0f} ms ({pct(w, 50) / one:.2f} x), p99 "
+              f"{pct(w, 99):.0f} ms ({pct(w, 99) / one:.2f} x)")
+    for e in errors[:5]:
+        print("  error:", e)
+    return 1 if errors else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--drive", action="store_true", help="drives from --concurrency clients for --duration s")
+    ap.add_argument("--duration", type=float, default=30.0)
     ap.add_argument("--requests", type=int, default=1000)
     ap.add_argument("--concurrency", type=int, default=8)
     ap.add_argument("--distinct", type=int, default=18, help="distinct cases cycled (0 = all distinct)")
@@ -104,6 +185,13 @@ def main(argv: list[str] | None = None) -> int:
         port = free_port()
         proc = start_server(port)
         url = f"http://{HOST}:{port}"
+    if a.drive:
+        try:
+            return drive_load(url, a.concurrency, a.duration)
+        finally:
+            if proc is not None:
+                proc.terminate()
+                proc.wait(10)
     work, dropped = bodies(a.requests, a.distinct)
     n_cases = len({(b["snow"], b["depth_m"]) for b in work})
     local = threading.local()

@@ -264,6 +264,8 @@ def cases(tmp: Path) -> list[Case]:
     add(Case("snow pit", "gap between layers", ["snow", "pit", f("gap.csv", PIT_HEAD + "30,20,250,RG,D\n"
                                                                                        "10,0,250,RG,D\n")],
              names=("top",)))
+    okpit = f("okpit.csv", PIT_HEAD + "30,0,250,RG,D\n")
+    add(Case("snow pit", "output is the pit file", ["snow", "pit", okpit, "-o", okpit], names=("output",)))
     ok_layer = clayer()
     add(Case("snow pit", "valid CAAML", ["snow", "pit", f("ok.xml", caaml(ok_layer))], expect="answer"))
     add(Case("snow pit", "CAAML negative depthTop", ["snow", "pit", f("negtop.xml", caaml(clayer(top="-10")))],
@@ -450,6 +452,15 @@ def cases(tmp: Path) -> list[Case]:
     add(Case("GeoTIFF slope", "slope 200 % in a cell", mp(ok, T / "s200.zarr", "--slope", str(write_tiff(
         T / "s200.tif", np.full((6, 5), 200.0, dtype="float32")))), expect="answer",
         check=map_bad_cells(T / "s200.zarr", 24)))
+
+    # ---------------------------------------------------------------- sweeps
+    sw = f("sw.toml", '[axes]\nsnow = ["M1"]\ndepth = [0.1, 0.2]\n')
+    add(Case("sweep", "output is the sweep file", ["sweep", sw, "-o", sw, "--solver", "synthetic", "--workers", "0"],
+             names=("output",)))
+    add(Case("sweep", "valid sweep", ["sweep", sw, "-o", str(T / "sw.zarr"), "--solver", "synthetic", "--workers",
+                                      "0"], expect="answer"))
+    add(Case("sweep", "sweep-plot output is the results", ["sweep-plot", str(T / "sw.zarr"), "-o",
+                                                            str(T / "sw.zarr" / "x.png")], names=("output",)))
 
     # ---------------------------------------------------------------- readers fed /dev/zero
     for name, argv, names in [

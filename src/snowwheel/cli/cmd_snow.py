@@ -90,6 +90,9 @@ def register(app: typer.Typer) -> None:
         from ..snowpack.pits import read_pit
         if fmt not in ("table", "json"):
             raise InputError("--format", fmt, "table or json")
+        if output is not None:
+            from .._files import check_not_input
+            check_not_input(output, {"pit file": path})
         pack = read_pit(path).to_snowpack()
         if output is not None:
             pack.to_toml(output)

@@ -139,6 +139,8 @@ def register(app: typer.Typer) -> None:
         from ..sweeps import open_results
         from ..sweeps.plots import plot_go_no_go, plot_sweep
         _check_figure_path(output)
+        from .._files import check_not_input
+        check_not_input(output, {"sweep result": results})
         ds = open_results(results)
         if "reason_class" in ds:  # a machine sweep: its go / no-go map
             for name, given in (("--traction-limit", traction_limit is not None), ("--pass", bool(passes)),

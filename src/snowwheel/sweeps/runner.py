@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
+from .._files import check_not_input
 from ..errors import InputError
 from .compute import CaseSolver, resolve_solver, solve_chunk, solver_name
 from .plan import ChunkTask, SweepPlan
@@ -235,6 +236,8 @@ def run_sweep(sweep: SweepSpec | str | os.PathLike, output: str | os.PathLike, *
         raise InputError("workers", workers, "not together with --scheduler (the cluster has its workers)")
     resolve_solver(solver, spec.kind)  # fail now, not on a worker
     out = Path(output)
+    check_not_input(out, {"sweep file": spec.source_path})
+    check_not_input(work_path(out), {"sweep file": spec.source_path})
     lock = StoreLock(out, spec.identity())
     try:
         check_output(out, spec.identity(), resume=resume, overwrite=overwrite)  # before the output is touched
