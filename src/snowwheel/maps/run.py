@@ -33,8 +33,8 @@ from .emulator import MAX_SOLVES, REGIMES, Table, build_table, check_error, emul
     utf8_cut
 from ..sweeps.store import to_netcdf, work_path
 from .crs import grid_epsg
-from .store import META, REASON_WIDTH, VERDICT_DTYPE, MapStore, chunk_bytes, create_store, finish_store, \
-    read_manifest, reason_width
+from .store import META, REASON_WIDTH, VERDICT_DTYPE, MapStore, check_store, chunk_bytes, create_store, \
+    finish_store, read_manifest, reason_width
 from .variables import LAYER, open_grid, read_slope, snow_inputs, snow_layers
 
 MAX_SOLVES_LIMIT = 1_000_000
@@ -379,7 +379,9 @@ def _given_table(table, m, passes) -> Table:
     """A table given to run_map: a Table, an emulator.json or a map store holding one; of this machine and passes."""
     if not isinstance(table, Table):
         p = Path(table)
-        p = p / META / "emulator.json" if p.is_dir() else p
+        if p.is_dir():                   # a map store: checked before its table is trusted
+            check_store(p, "table")
+            p = p / META / "emulator.json"
         from .._files import read_text
         text = read_text(p, "table", limit=256 * 1024 * 1024)     # a regular file, not a FIFO or device
         try:
