@@ -8,7 +8,8 @@ one warm-up of the compiled kernels in the parent) with an address-space limit o
 parent's and a wall-clock limit of ``--timeout`` seconds, and is classed:
 
 - ``refused``: exit code 2 and one line on stderr, naming what the case says it must name;
-- ``answered``: exit code 0 where the case is valid (a borderline input with an answer);
+- ``answered``: exit code 0 where the case is valid (a borderline input with an answer; where the case names
+  text, with a warning line holding it);
 - ``traceback``: an exception past the CLI, or another exit code;
 - ``hang``: still running at the limit (killed);
 - ``blow-up``: MemoryError, or killed past the memory limit;
@@ -190,8 +191,7 @@ def cases(tmp: Path) -> list[Case]:
     for name, extra, names in [
         ("wet snow at -5 C", ["--density", "300", "--wetness", "W", "--temperature", "-5C"], ("temperature",)),
         ("moist snow at -1.5 C", ["--density", "300", "--wetness", "M", "--temperature", "-1.5C"], ("temperature",)),
-        ("liquid water 5 % at -5 C", ["--density", "300", "--liquid-water", "0.05", "--temperature", "-5C"],
-         ("temperature",)),
+
         ("density NaN", ["--density", "nan", "--wetness", "D"], ("density",)),
         ("density inf", ["--density", "inf", "--wetness", "D"], ("density",)),
         ("density 1e400", ["--density", "1e400", "--wetness", "D"], ("density",)),
@@ -206,6 +206,11 @@ def cases(tmp: Path) -> list[Case]:
         ("wetness and liquid water", ["--density", "300", "--wetness", "D", "--liquid-water", "0.05"], ()),
     ]:
         add(Case("snow estimate", name, est + extra, names=names))
+    # a measured liquid water below -1 C: an answer with a warning line (the dissertation's Snow Fork readings hold
+    # some), never silent
+    add(Case("snow estimate", "liquid water 5 % at -5 C", est + ["--density", "300", "--liquid-water", "0.05",
+                                                                  "--temperature", "-5C"], expect="answer",
+             names=("at -5.0 C, below -1 C",)))
     add(Case("snow estimate", "dry snow at -5 C", est + ["--density", "300", "--wetness", "D", "--temperature",
                                                           "-5C"], expect="answer"))
 
@@ -546,6 +551,10 @@ def _child(case: Case, tmp: Path, timeout: float) -> int:
     if case.expect == "answer":
         if rc != 0:
             return 2 if rc not in (2, 3) else 5
+        warned = [ln for ln in text.splitlines() if ln.startswith("snowwheel: warning:")]
+        if case.names and not any(all(n in ln for n in case.names) for ln in warned):
+            print(f"NO WARNING NAMING {case.names}", file=sys.__stderr__)
+            return 5
         if case.check is not None:
             problem = case.check(tmp)
             if problem:

@@ -34,7 +34,8 @@ CLASSES = {
         "pit CSV (link)", "CAAML (link)", "sweep spec", "map grid (.nc link)"],
     "accepted silently": [
         "two density columns", "top beside top_cm", "CAAML negative depthTop", "CAAML lwc in % by Vol",
-        "CAAML temperatures in degF", "CAAML NaN temperature depth", "wet snow at -5 C", "tyre from-size 1.0-99.9",
+        "CAAML temperatures in degF", "CAAML NaN temperature depth", "wet snow at -5 C", "liquid water 5 % at -5 C",
+        "tyre from-size 1.0-99.9",
         "tyre from-size 600/55-0", "-inf densities", "1e30 densities", "snow temperatures of 0 K",
         "snow temperatures of 400 K", "negative snow temperatures (K)", "degC values labelled K",
         "duplicate latitudes", "NaN latitude", "duplicate times", "--max-solves 0", "--max-solves -1",

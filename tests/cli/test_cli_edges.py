@@ -190,7 +190,7 @@ CASES = {
                                               "/proc/snowwheel-mc.csv"], "/proc"),
     "lab fit -o a missing folder": (lambda t: ["lab", "fit", _lab(t, b'name = "x"\n'), "-o",
                                                str(t / "nowhere" / "s.toml")], "does not exist"),
-    "run /dev/zero": (lambda t: ["run", "/dev/zero"], "at most"),
+    "run /dev/zero": (lambda t: ["run", "/dev/zero"], "a regular scenario file (this is a character device)"),
     "run deeply nested TOML": (lambda t: ["run", _file(t, "s.toml", DEEP)], "nested"),
 }
 

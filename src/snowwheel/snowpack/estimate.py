@@ -97,9 +97,10 @@ def _fork(fork, density, density_fork, water_inputs, inputs, notes, source):
 
 
 WET_SNOW_MIN_K = 272.15
-"""Coldest temperature accepted for snow with liquid water, K (-1 C: liquid water in snow persists only at the
-melting point, Fierz et al. 2009, 'wetness'; the degree allows for a pit thermometer's reading and for the
-temperature varying across a layer, chosen: pits record moist layers at -1 C, examples/pits/forest-pit.csv)."""
+"""Coldest temperature of snow with liquid water, K (-1 C: liquid water in snow persists only at the melting point,
+Fierz et al. 2009, 'wetness'; the degree allows for a pit thermometer's reading and for the temperature varying
+across a layer, chosen: pits record moist layers at -1 C, examples/pits/forest-pit.csv). Below it a wetness class
+(moist, wet ...) is refused, a measured liquid water kept with a warning (the dissertation's Table 3)."""
 
 
 def _water(liquid_water, water_content, wetness, rho, inputs, notes, source) -> tuple[float, float]:
@@ -241,10 +242,17 @@ def estimate_snow(*, density: float | str | None = None, density_fork: float | s
     t_k = None if temperature is None else check_range(
         "temperature", icssg.temperature_k(temperature, source), 173.15, 273.65, unit="K (at most 0.5 C)",
         source=source)
+    cold_water = None
     if t_k is not None and w > 0.0 and t_k < WET_SNOW_MIN_K:
-        raise InputError("temperature", temperature, f"at least {WET_SNOW_MIN_K - 273.15:g} C for snow with liquid "
-                         f"water ({100 * w:.1f} %wgt given: wet snow is at its melting point, Fierz et al. 2009; "
-                         "or give the snow as dry)", source)
+        if wetness is not None:       # an observer's wetness class against the thermometer: a contradiction
+            raise InputError("temperature", temperature, f"at least {WET_SNOW_MIN_K - 273.15:g} C for snow of "
+                             f"wetness '{inputs['wetness']}' (wet snow is at its melting point, Fierz et al. 2009; "
+                             "or give the snow as dry)", source)
+        # a measured liquid water at a sub-zero temperature: kept with a warning (the dissertation's own Snow Fork
+        # readings, Table 3, hold some at -9 to -1 C), never silently
+        cold_water = (f"liquid water {100 * w:.1f} %wgt at {t_k - 273.15:.1f} C, below "
+                      f"{WET_SNOW_MIN_K - 273.15:g} C (wet snow is at its melting point, Fierz et al. 2009)")
+        notes.append(cold_water)
     gs = None if grain_size is None else check_range(
         "grain_size", icssg.length_m(grain_size, "grain_size", source), 0.0, 0.05, lo_open=True, unit="m",
         source=source)
@@ -286,6 +294,8 @@ def estimate_snow(*, density: float | str | None = None, density_fork: float | s
     if outside and warn:
         warnings.warn(f"snow estimate '{name}' outside the data of its relations: " + "; ".join(outside),
                       EstimateWarning, stacklevel=2)
+    if cold_water and warn:
+        warnings.warn(f"snow estimate '{name}': {cold_water}", EstimateWarning, stacklevel=2)
     prov = {
         "estimate": {
             "method": "snowwheel.estimate_snow (docs/snow-estimate.md)",
