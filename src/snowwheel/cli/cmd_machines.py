@@ -9,9 +9,7 @@ import csv
 import io
 import json
 import math
-import os
 import sys
-import tempfile
 from enum import Enum
 from pathlib import Path
 from typing import Optional
@@ -20,7 +18,6 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from .._files import new_file_mode
 from ..errors import EquilibriumError
 from ..units import to_si
 
@@ -71,33 +68,16 @@ def _num(s: str):
         return s
 
 
-def _write_atomic(path: Path, write) -> Path:
-    """Write through a temporary file in the same folder, then rename: never a half-written file."""
-    path = Path(path)
-    if path.parent and not path.parent.exists():
-        path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent or Path("."), suffix=path.suffix, prefix=".tmp-")
-    os.close(fd)
-    os.chmod(tmp, new_file_mode())
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
 def _curve(snow, depth, load, speed, tyre, pass_number, tread_shear="none"):
     """The traction curve of a wheel on pass ``pass_number`` in a rut of towed passes ahead of it."""
-    from ..passes.run import SnowState, solve_passes
+    from ..passes.run import MAX_PASSES, SnowState, solve_passes
     from ..traction import traction_curve
     depth_m = to_si(_num(depth), "length", "depth")
     load_n = None if load is None else to_si(_num(load), "force", "load")
     speed_ms = None if speed is None else to_si(_num(speed), "speed", "speed")
-    if pass_number < 1 or pass_number > 100:
+    if pass_number < 1 or pass_number > MAX_PASSES:
         from ..errors import InputError
-        raise InputError("pass", pass_number, "an integer in [1, 100]")
+        raise InputError("pass", pass_number, f"an integer in [1, {MAX_PASSES}]")
     state = SnowState(depth=depth_m)
     if pass_number > 1:  # the rut the towed passes ahead leave
         ahead = solve_passes(snow=snow, tyre=tyre, load=load_n, speed=speed_ms, depth=depth_m,
@@ -111,6 +91,25 @@ def _peers(snow, tyre, curve):
     from ..peers.traction import peer_traction
     return peer_traction(snow=snow, tyre=tyre, load=curve.load, depth=curve.depth,
                          slips=[r.slip for r in curve.rows] or [0.0], pass_number=curve.pass_number)
+
+
+DRIVE_CSV_CASE = ("machine", "snow", "depth_m", "slope_pct", "drawbar_load_N", "speed_m_s", "verdict", "slip",
+                  "spare_drawbar_pull_N", "undercarriage_drag_N", "max_slope_pct", "max_descent_pct",
+                  "clearance_margin_m")
+DRIVE_CSV_AXLE = ("axle", "tyre", "driven", "pass", "wheel_load_N", "regime", "sinkage_m", "rut_depth_m",
+                  "drawbar_pull_N", "motion_resistance_N", "torque_Nm", "tractive_efficiency", "traction_bound",
+                  "reason")
+
+
+def _echo_drive_csv(d: dict) -> None:
+    """``drive --format csv``: one row per axle, the case's figures repeated on each (units in the names)."""
+    import csv
+    import sys
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    w.writerow(DRIVE_CSV_CASE + tuple("axle_" + k if k in ("pass", "reason") else k for k in DRIVE_CSV_AXLE))
+    case = [d.get(k) for k in DRIVE_CSV_CASE]
+    for ax in d["axles"]:
+        w.writerow(["" if v is None else v for v in case + [ax.get(k) for k in DRIVE_CSV_AXLE]])
 
 
 def _print_peers(block: dict) -> None:
@@ -138,12 +137,14 @@ def _plot_traction(snow: str = typer.Option("M1", "--snow", help="built-in snow 
                    peers: bool = typer.Option(True, "--peers/--no-peers",
                                               help="draw the peer models' curves (docs/traction.md, Peers)")):
     """The drawbar pull-slip curve of a driven wheel, with its maximum, the towed point and the peers."""
-    from ..viz._common import format_of
+    from .._files import check_writable, write_atomic
+    from ..viz._common import figure_bytes, format_of
     from ..viz.traction import traction_figure
     fmt = format_of(output)
+    check_writable(output, "output")  # before any solving, as plot contact / passes
     curve = _solve(_curve, snow, depth, load, speed, tyre, pass_number)
     fig = traction_figure(curve, _peers(snow, tyre, curve) if peers else None)
-    typer.echo(str(_write_atomic(output, lambda tmp: fig.savefig(tmp, format=fmt))))
+    typer.echo(str(write_atomic(output, figure_bytes(fig, fmt))))
 
 
 def _attach_plot(app: typer.Typer) -> None:
@@ -165,6 +166,45 @@ def _attach_plot(app: typer.Typer) -> None:
             attach(info)
 
     app.registered_groups = _Hook(app.registered_groups)
+
+
+def _drive_samples(machine, snow, depth, slope, drawbar_load, speed, passes, samples, seed, mass_sd, fmt):
+    """``drive --samples``: the probability of go with its standard error, the quantiles and the drivers."""
+    from ..machines import drive_samples
+    if fmt is Format.csv:  # one row per axle has no meaning over draws
+        raise typer.BadParameter("--samples takes --format table or json (csv is one row per axle of one drive)",
+                                 param_hint="'--format'")
+    r = _solve(drive_samples, machine, snow=snow, depth=_num(depth), slope=slope, drawbar_load=_num(drawbar_load),
+               speed=None if speed is None else _num(speed), passes=passes, samples=samples, seed=seed,
+               mass_sd=_num(mass_sd))
+    d = r.to_dict()
+    if fmt is Format.json:
+        return _echo_json(d)
+    c = d["case"]
+    console.print(f"{c['machine']} in {c['depth_m']:.3g} m of {c['snow']}, slope {c['slope_pct']:.3g} %: "
+                  f"[bold]probability of go {d['probability_of_go']:.3f} ± {d['probability_of_go_se']:.3f}[/bold] "
+                  f"(Monte Carlo standard error; 95 % {d['probability_of_go_ci95'][0]:.3f} to "
+                  f"{d['probability_of_go_ci95'][1]:.3f}; {d['answered']} of {d['samples']} draws answered, "
+                  f"{d['seconds']:.1f} s)")
+    t = Table(header_style="bold")
+    for head in ("output", "n", "5 %", "50 %", "95 %", "50 % interval (95 %)"):
+        t.add_column(head, justify="right")
+    for k, q in d["quantiles"].items():
+        f = (lambda v: "-" if v is None else f"{v:.4g}")
+        t.add_row(f"{k} ({q['unit']})", str(q["n"]), f(q["p05"]), f(q["p50"]), f(q["p95"]),
+                  f"{f(q['p50_ci95'][0])} to {f(q['p50_ci95'][1])}")
+    console.print(t)
+    dr = Table(title="what drives the spread (Spearman rank correlation)", header_style="bold")
+    for head in ("input", "sd", "spare pull", "rut", "steepest slope"):
+        dr.add_column(head, justify="right")
+    sd = {i["name"]: i["sd"] for i in d["inputs"]}
+    f2 = (lambda v: "-" if v is None else f"{v:+.2f}")
+    for row in d["drivers"][:8]:
+        dr.add_row(row["input"], f"{sd[row['input']]:.3g}", f2(row["spare_drawbar_pull_N"]), f2(row["rut_depth_m"]),
+                   f2(row["max_slope_pct"]))
+    console.print(dr)
+    for note in d["notes"]:
+        console.print(f"[yellow]note:[/yellow] {note}")
 
 
 def register(app: typer.Typer) -> None:
@@ -250,9 +290,16 @@ def register(app: typer.Typer) -> None:
                      fmt: Format = typer.Option(Format.table, "--format", help="table or json")):
         """Show a machine: every field, each axle, and the source of each value."""
         from ..machines import resolve_machine
+        from ..tyre import resolve_tyre
         m = resolve_machine(name)
         d = m.to_dict()
         d["wheel_loads_N"] = [m.wheel_load(k) for k in range(len(m.axles))]
+        tyres = [resolve_tyre(m.tyre_spec(k)) for k in range(len(m.axles))]
+        d["tyres"] = [{"axle": k + 1, "spec": m.tyre_spec(k), "name": t.name, "description": t.description,
+                       "inflation_Pa": t.inflation, "nominal_load_N": t.nominal_load, "radius_m": t.radius,
+                       "deflected_radius_m": t.deflected_radius, "rolling_radius_m": t.rolling_radius,
+                       "section_width_m": t.section_width, "lug_height_m": t.lug_height}
+                      for k, t in enumerate(tyres)]
         if fmt is Format.json:
             typer.echo(json.dumps(d, indent=2))
             return
@@ -272,6 +319,14 @@ def register(app: typer.Typer) -> None:
                       "-" if ax.inflation is None else f"{ax.inflation / 1e3:.4g}", f"{ax.load_share:.4g}",
                       f"{m.wheel_load(k):.0f}", "yes" if ax.driven else "no", str(ax.wheels), ax.track)
         console.print(a)
+        r = Table(title="tyres as the model uses them", header_style="bold")
+        for col in ("axle", "tyre", "inflation (kPa)", "load (N)", "r (m)", "r_d (m)", "r_0 (m)", "description"):
+            r.add_column(col, justify="right" if col != "description" else "left")
+        for x in d["tyres"]:
+            r.add_row(str(x["axle"]), x["name"], _fmt(x["inflation_Pa"], 1e-3, ".4g"),
+                      _fmt(x["nominal_load_N"], 1, ".0f"), f"{x['radius_m']:.4g}", f"{x['deflected_radius_m']:.4g}",
+                      f"{x['rolling_radius_m']:.4g}", x["description"])
+        console.print(r)
         if m.sources:
             s = Table(title="sources", header_style="bold")
             s.add_column("field")
@@ -293,20 +348,34 @@ def register(app: typer.Typer) -> None:
                                          "last (or of the pass that stopped it)"),
               snowpack: Optional[Path] = typer.Option(None, "--snowpack", help="layered snow cover: a snowpack TOML "
                                                       "file (instead of --snow and --depth)"),
-              fmt: Format = typer.Option(Format.table, "--format", help="table or json")):
+              samples: Optional[int] = typer.Option(None, "--samples", help="probability of go: N draws (scrambled "
+                                                    "Sobol) of the snow's standard errors, the tyre scaling and "
+                                                    "--mass-sd"),
+              seed: int = typer.Option(0, "--seed", help="with --samples: the Sobol scrambling's seed"),
+              mass_sd: str = typer.Option("0", "--mass-sd", help="with --samples: standard deviation of the "
+                                          "machine's mass, kg (or '2 t')"),
+              fmt: Format = typer.Option(Format.table, "--format", help="table, json or csv (one row per axle)")):
         """Go or no-go of a machine in snow: the slip it runs at, its spare drawbar pull, the steepest slope,
-        and the rut behind each axle."""
+        and the rut behind each axle; with --samples N the probability of go over the inputs' uncertainties."""
         import click
         from ..machines import drive as drive_machine
         if snowpack is None:  # one snow: both options are needed (a snowpack brings its snows and depth)
             for value, hint in ((snow, "'--snow' (or '--snowpack')"), (depth, "'--depth'")):
                 if value is None:
                     raise click.MissingParameter(param_type="option", param_hint=hint)
+        if samples is not None:
+            if snowpack is not None:
+                raise click.BadParameter("--samples takes --snow and --depth (not a --snowpack)",
+                                         param_hint="'--samples'")
+            return _drive_samples(machine, snow, depth, slope, drawbar_load, speed, passes, samples, seed, mass_sd,
+                                  fmt)
         d = _solve(drive_machine, machine, snow=snow, depth=None if depth is None else _num(depth), slope=slope,
                    drawbar_load=_num(drawbar_load), speed=None if speed is None else _num(speed), passes=passes,
                    snowpack=snowpack).to_dict()
         if fmt is Format.json:
             return _echo_json(d)
+        if fmt is Format.csv:
+            return _echo_drive_csv(d)
         colour = "green" if d["verdict"] == "go" else "red"
         console.print(f"[bold {colour}]{d['verdict']}[/bold {colour}]: {d['reason']}")
         snow_text = d["snow"]
@@ -323,7 +392,9 @@ def register(app: typer.Typer) -> None:
                                      ("motion_resistance_N", "motion resistance (N)", 1, ".0f"),
                                      ("grade_resistance_N", "grade resistance (N)", 1, ".0f"),
                                      ("spare_drawbar_pull_N", "spare drawbar pull (N)", 1, ".0f"),
+                                     ("undercarriage_drag_N", "undercarriage drag (N)", 1, ".0f"),
                                      ("max_slope_pct", "steepest slope (%)", 1, ".1f"),
+                                     ("max_descent_pct", "steepest descent (%)", 1, ".1f"),
                                      ("clearance_margin_m", "clearance margin (m)", 1, ".3f"),
                                      ("rut_depth_m", "rut behind the machine (m)", 1, ".3f")):
             t.add_row(label, _fmt(d[key], scale, f))

@@ -26,7 +26,7 @@ when a case has no equilibrium."""
 SOLVERS = {"model": "snowwheel:solve_passes", "synthetic": "snowwheel.sweeps.synthetic:solve_passes"}
 MACHINE_SOLVERS = {"model": "snowwheel.machines:drive"}
 """A machine sweep's case solver: ``solver(machine, *, snow, depth, slope, drawbar_load[, speed])`` -> an object
-with the DriveResult fields (``verdict``, ``reason``, ``slip``, ``spare_drawbar_pull``, ``max_grade``,
+with the DriveResult fields (``verdict``, ``reason``, ``slip``, ``spare_drawbar_pull``, ``max_slope``,
 ``motion_resistance``, ``clearance_margin``, ``axles`` with ``regime`` and ``rut_depth``)."""
 
 
@@ -294,16 +294,14 @@ def empty_machine_block(shape: tuple[int, ...]) -> dict[str, np.ndarray]:
 
 def reason_class(res) -> str:
     """The class of a drive verdict (fields.REASON_CLASSES) from the result's structure, not its wording, in
-    the order machines.drive decides: an immobilized axle; driven axles without a balancing slip (no slip
-    balances); a negative clearance margin at the operating slip (the belly ploughs)."""
+    the order machines.drive decides: an immobilized axle; the belly (``DriveResult.limit`` 'belly':
+    high-centred, or its drag exceeding what the wheels spare); driven axles without a balancing slip (no slip
+    balances, sliding downhill, steeper than the steepest slope)."""
     if res.verdict == "go":
         return "go"
     if any(getattr(a, "regime", "") == "immobilized" for a in res.axles):
         return "immobilized"
-    if any(getattr(a, "driven", False) for a in res.axles) and not math.isfinite(_num(res.slip)):
-        return "no_slip_balances"
-    margin = _num(res.clearance_margin)
-    if math.isfinite(margin) and margin < 0.0:
+    if getattr(res, "limit", "") == "belly":
         return "belly_ploughs"
     return "no_slip_balances"
 
@@ -340,14 +338,14 @@ def _solve_machine_chunk(task: ChunkTask, fn: Callable[..., Any], out: dict[str,
             out["verdict"][idx] = VERDICT_CODE[res.verdict]
             out["reason_class"][idx] = REASON_CODE[cls]
             out["reason"][idx] = _text(str(res.reason))
-            grade = _num(res.max_grade)
+            grade = _num(res.max_slope)
             out["max_slope_at_search_limit"][idx] = -1 if not math.isfinite(grade) else int(abs(grade) == 1.0)
             for f in MACHINE_FIELDS:
                 if f.attr == "rut_depth":
                     ruts = [_num(a.rut_depth) for a in res.axles]
                     ruts = [r for r in ruts if math.isfinite(r)]
                     out[f.var][idx] = max(ruts) if ruts and cls != "immobilized" else math.nan
-                elif f.attr == "max_grade":
+                elif f.attr == "max_slope":
                     out[f.var][idx] = 100.0 * grade
                 else:
                     out[f.var][idx] = _num(getattr(res, f.attr))
