@@ -2,7 +2,7 @@
 raised a traceback, hung, blew up the memory or was accepted silently is now one line naming the file, the
 field, the value and what is allowed (exit code 2), or where the input is valid an answer (a bad map cell a
 ``bad`` class with its reason). The inputs are made in the test by scripts/adversarial_inputs.py (no binary
-fixtures), each run in a forked child with a memory and a time limit, so that a regression is a failure here,
+fixtures), each run by the driver in a fresh interpreter, in a forked child with a memory and a time limit, so that a regression is a failure here,
 not a hung or swapped test machine."""
 from __future__ import annotations
 
@@ -47,32 +47,38 @@ CLASSES = {
 
 @pytest.fixture(scope="module")
 def all_cases(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("adversarial")
-    cases = {c.name: c for c in adv.cases(tmp)}
-    memory = adv._vm_size() + 2 * 2 ** 30
-    return tmp, cases, memory
+    """Every case of the driver, run by the driver itself in a fresh interpreter (each case in a forked child
+    of it): a test worker that has already started the threads of GDAL, HDF5 or Dask cannot fork safely, and
+    its children hang on the locks those threads held. {case name: (class, stderr, wall seconds)}."""
+    import json
+    import subprocess
+    out = tmp_path_factory.mktemp("adversarial") / "classes.json"
+    script = Path(__file__).resolve().parents[1] / "scripts" / "adversarial_inputs.py"
+    run = subprocess.run([sys.executable, str(script), "--timeout", "60", "--json", str(out)],
+                         capture_output=True, text=True, timeout=3000)
+    assert out.exists(), run.stdout[-2000:] + run.stderr[-2000:]
+    records = json.loads(out.read_text())
+    expect = {c.name: c.expect for c in adv.cases(tmp_path_factory.mktemp("names"))}
+    return {r["case"]: (r["class"], r["stderr"], r["wall_s"], expect[r["case"]]) for r in records}
 
 
 def _params():
     return [pytest.param(k, name, id=f"{k}: {name}") for k, names in CLASSES.items() for name in names]
 
 
-@pytest.mark.timeout(240)
+@pytest.mark.timeout(3200)
 @pytest.mark.parametrize("klass, name", _params())
 def test_each_class_is_one_line_or_an_answer(all_cases, klass, name):
     """Each case of each class: refused in one line naming its field (exit 2) within the time limit and the
     memory limit, or answered where it is valid (a map's bad cells in the bad class with their reason)."""
-    tmp, cases, memory = all_cases
-    case = cases[name]
-    got, text, wall = adv.run_case(case, tmp, 60.0, memory)
-    want = "answered" if case.expect == "answer" else "refused"
+    got, text, wall, expect = all_cases[name]
+    want = "answered" if expect == "answer" else "refused"
     assert got == want, f"{klass} case {name!r}: {got} after {wall:.1f} s: {text.strip()[-600:]}"
 
 
 def test_every_listed_case_is_a_case_of_the_driver(all_cases):
     """A case renamed in the driver must not drop out of its class unnoticed."""
-    _tmp, cases, _memory = all_cases
-    missing = [n for names in CLASSES.values() for n in names if n not in cases]
+    missing = [n for names in CLASSES.values() for n in names if n not in all_cases]
     assert not missing
 
 

@@ -145,7 +145,9 @@ def test_unfinished_store_shows_not_computed(small_sweep, tmp_path):
 
     with pytest.raises(Stop):
         run_sweep(small_sweep, out, solver="synthetic", workers=0, on_chunk=stop_after_two)
-    ek = open_results(out).error_kind.values
+    with pytest.raises(InputError, match=r"4 of 6 chunks unsound.*--resume"):  # read as is, it is refused
+        open_results(out)
+    ek = open_results(out, check=False).error_kind.values  # looked at unchecked, as the docs allow
     assert (ek == "not_computed").sum() == 36 - sum(marked)  # two chunks are in
     s = run_sweep(small_sweep, out, solver="synthetic", workers=0, resume=True)
     assert s.chunks_skipped == 2 and s.chunks_computed == 4

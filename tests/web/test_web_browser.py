@@ -240,7 +240,12 @@ def test_machine_tab_shows_the_verdict_axles_and_curve(server, browser):
     n = int(browser.execute_script("return Number(document.body.dataset.machineUpdates)"))
     Select(browser.find_element(By.ID, "m_machine")).select_by_value("light-4x4")
     _machine_ready(browser, n)
-    assert browser.find_element(By.ID, "m_verdict").text == "NO-GO"
+    # the light 4x4 in 0.3 m of M1: its belly ploughs the snow between the ruts, and with that drag in the
+    # force balance it still goes (docs/machines.md, undercarriage drag); the tab shows the API's answer
+    want4 = drive("light-4x4", snow="M1", depth=0.3)
+    assert (want4.verdict, want4.limit) == ("go", "")
+    assert want4.undercarriage_drag > 0.0
+    assert browser.find_element(By.ID, "m_verdict").text == "GO"
     assert "the belly ploughs" in browser.find_element(By.ID, "m_reason").text
 
     n = int(browser.execute_script("return Number(document.body.dataset.machineUpdates)"))

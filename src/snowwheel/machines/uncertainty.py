@@ -47,7 +47,7 @@ def case_model(machine, *, snow, tyres, depth, slope, drawbar_load, speed, passe
     r = drive(machine, snow=snow, depth=depth, slope=slope, drawbar_load=drawbar_load, speed=speed, passes=passes,
               tyres=tyres)
     return {"go": r.verdict == "go", "spare_drawbar_pull_N": r.spare_drawbar_pull, "rut_depth_m": r.rut_depth,
-            "max_slope_pct": 100.0 * r.max_grade}
+            "max_slope_pct": 100.0 * r.max_slope}
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -60,8 +60,16 @@ function showErrors(payload, slot = '.err[data-field="FIELD"]', box = "error") {
 }
 
 async function post(path, payload) {
-  const r = await fetch(path, { method: "POST", headers: { "Content-Type": "application/json" },
-                                body: JSON.stringify(payload) });
+  // the server answers 503 with Retry-After when every solver and its bounded queue are busy: wait as it
+  // says and ask again (a well-behaved client), at most 30 times
+  let r = null;
+  for (let attempt = 0; attempt < 30; attempt++) {
+    r = await fetch(path, { method: "POST", headers: { "Content-Type": "application/json" },
+                            body: JSON.stringify(payload) });
+    if (r.status !== 503 || !r.headers.get("Retry-After")) break;
+    const wait = Math.min(Number(r.headers.get("Retry-After")) || 1, 10);
+    await new Promise((ok) => setTimeout(ok, wait * 1000));
+  }
   if (!r.ok) {
     let p = null;
     try { p = await r.json(); } catch (e) { p = { detail: `HTTP ${r.status}` }; }
