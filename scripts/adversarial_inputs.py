@@ -686,7 +686,8 @@ def main(argv=None) -> int:
             cls, text, wall = run_case(c, tmp, a.timeout, memory)
             ok = cls == ("answered" if c.expect == "answer" else "refused")
             table.setdefault(c.surface, Counter())[cls] += 1
-            records.append({"surface": c.surface, "case": c.name, "class": cls, "wall_s": round(wall, 2),
+            records.append({"surface": c.surface, "case": c.name, "expect": c.expect, "class": cls,
+                            "wall_s": round(wall, 2),
                             "stderr": text.strip()[-400:]})
             last = text.strip().splitlines()[-1] if text.strip() else ""
             if not ok:

@@ -13,8 +13,6 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
-import adversarial_inputs as adv  # noqa: E402
 
 # the review's classes (issue 26) -> the cases of scripts/adversarial_inputs.py that reproduce them
 CLASSES = {
@@ -58,8 +56,7 @@ def all_cases(tmp_path_factory):
                          capture_output=True, text=True, timeout=3000)
     assert out.exists(), run.stdout[-2000:] + run.stderr[-2000:]
     records = json.loads(out.read_text())
-    expect = {c.name: c.expect for c in adv.cases(tmp_path_factory.mktemp("names"))}
-    return {r["case"]: (r["class"], r["stderr"], r["wall_s"], expect[r["case"]]) for r in records}
+    return {r["case"]: (r["class"], r["stderr"], r["wall_s"], r["expect"]) for r in records}
 
 
 def _params():
