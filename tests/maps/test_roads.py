@@ -12,6 +12,7 @@ import pytest
 import xarray as xr
 
 from snowwheel.cli.main import run as cli
+from snowwheel.maps.classes import WARNING_FLAGS
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples" / "roads"))
 SEVERITY = ("no-go", "failed", "bad", "go", "no-snow")
@@ -56,7 +57,18 @@ def test_segments_carry_the_worst_cell_of_the_map(mapped):
         assert s["worst_cell_x"] == pytest.approx(lon[worst]) and s["worst_cell_y"] == pytest.approx(62.3)
         assert s["reason"] == str(row.reason.values[worst])
         assert s["verdict_class"] == int(row.verdict_class.values[worst])
+        # warnings travel: the OR of the flags of the cells under it, and their texts
+        flags = int(np.bitwise_or.reduce(row.warning_flags.values[under].astype(int)))
+        assert s["warning_flags"] == flags
+        assert s["warnings"] == "; ".join(t for b, _m, t in WARNING_FLAGS if flags & b)
     assert (g["verdict"] == "no-go").any() and (g["verdict"] == "go").any()   # the example has both
+    assert (g["warning_flags"] > 0).any(), "the example's dry cells carry the liquid-water flag (bit 8)"
+    # the map's own warnings (a synthetic input) in the GeoPackage layer's metadata
+    import json
+
+    import pyogrio
+    meta = json.loads(pyogrio.read_info(out, layer="segments")["layer_metadata"]["warnings"])
+    assert any("synthetic" in w for w in meta)
 
 
 def test_geojson_out_and_bad_input_is_one_line(mapped, capsys):
@@ -64,6 +76,8 @@ def test_geojson_out_and_bad_input_is_one_line(mapped, capsys):
     d, store, roads = mapped
     out = d / "r.geojson"
     assert cli(["roads", str(roads), "--map", str(store), "-o", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "warning: the input grid is synthetic" in err and "segments cross cells whose snow lies outside" in err
     g = gpd.read_file(out)
     assert (g["length_m"] <= 100.0 + 1e-6).all() and len(g) > 100
     assert cli(["roads", str(roads), "--map", str(store), "--segment", "0", "-o", str(d / "x.gpkg")]) == 2
@@ -126,6 +140,8 @@ def test_on_an_ensemble_map_a_segment_s_probability_is_every_cell_go_in_a_member
         assert s["worst_cell_probability_of_go"] == pytest.approx(np.nanmin(cell_p[under]))
         assert s["verdict"] == ("go" if p >= 0.9 else "no-go") and s["go_rule"] == "probability >= 0.9"
         seen_below += s["probability_of_go"] < np.nanmin(cell_p[under]) - 1e-12
+        flags = ds.warning_flags.transpose("number", "longitude").values[:, under].astype(int)
+        assert s["warning_flags"] == int(np.bitwise_or.reduce(flags[flags != 255], initial=0))
     assert seen_below >= 1, "no segment where members failing in different cells add up (the example has them)"
     assert (g["verdict"] == "go").any() and (g["verdict"] == "no-go").any()
 

@@ -207,6 +207,12 @@ def register(app: typer.Typer) -> None:
         --exact the full model at that grade in both directions."""
         from ..maps.roads import road_verdicts
         s = road_verdicts(roads, store, output, segment_length=segment, time=time, lead=lead, dem=dem, exact=exact)
+        for w in s["warnings"]:
+            typer.echo(f"snowwheel: warning: {w}", err=True)
+        if s["segments_with_warnings"]:
+            typer.echo(f"snowwheel: warning: {s['segments_with_warnings']} of {s['segments']} segments cross cells "
+                       "whose snow lies outside the data of the estimate's relations (their warnings column)",
+                       err=True)
         if as_json:
             typer.echo(json.dumps(s, indent=2))
             return

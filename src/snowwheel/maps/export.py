@@ -6,6 +6,7 @@ and renamed into place (never a half-written file).
 """
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -62,6 +63,46 @@ def store_epsg(ds) -> int | None:
         if gm and gm in ds.variables:
             return epsg_code(ds[gm].attrs)
     return None
+
+
+def store_warnings(attrs: dict) -> list[str]:
+    """What a reader of a map store must know, from its attributes: the machine model's validation status (its
+    references), an emulator check that misses its target, the emulator's notes, a synthetic input, an input
+    taken dry, and a ``warnings`` attribute where the store has one."""
+    out = []
+    if "NOT validated" in str(attrs.get("references", "")):
+        out.append("the machine model is NOT validated against measured machine performance in snow, and neither "
+                   "is this map (the store's references)")
+    try:
+        check = json.loads(attrs.get("emulator_error", ""))
+    except (TypeError, ValueError):
+        check = None
+    if isinstance(check, dict) and check.get("meets_target") is False:
+        out.append("the emulator misses its target on this map's check (verdict agreement "
+                   f"{check.get('verdict_agreement')}, largest spare-pull error "
+                   f"{check.get('max_spare_error_of_load')} of the weight): read the store's emulator_error")
+    try:
+        notes = json.loads(attrs.get("emulator_notes", "[]"))
+    except (TypeError, ValueError):
+        notes = [str(attrs.get("emulator_notes"))]
+    out += [f"emulator: {n}" for n in (notes if isinstance(notes, list) else [notes])]
+    title = f"{attrs.get('input_title', '')} {attrs.get('input_source', '')}"
+    if "synthetic" in title.lower():
+        out.append(f"the input grid is synthetic: {str(attrs.get('input_title', '')).strip() or title.strip()}")
+    try:
+        desc = json.loads(attrs.get("input_variables", "{}"))
+    except (TypeError, ValueError):
+        desc = {}
+    if isinstance(desc, dict) and "taken dry" in str(desc.get("wetness_rule", "")):
+        out.append(f"liquid water: {desc['wetness_rule']}")
+    extra = attrs.get("warnings")
+    if extra is not None:
+        try:
+            extra = json.loads(extra) if isinstance(extra, str) else extra
+        except ValueError:
+            pass
+        out += [str(w) for w in (extra if isinstance(extra, (list, tuple)) else [extra])]
+    return out
 
 
 def _spatial(da):

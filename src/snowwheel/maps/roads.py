@@ -20,9 +20,14 @@ With a DEM (a GeoTIFF of elevations in metres, any CRS) each segment gets its ow
 from its start to its end over its length (elevations bilinear between the DEM's pixel centres), and with
 ``exact`` the full model (machines.drive) on its worst cell's stored inputs at that grade, driven both ways: in
 the line's direction and against it (a strip road is driven out empty and back loaded, or the other way).
+
+Warnings travel with the segments: each carries the OR of the ``warning_flags`` of the cells under it (every
+member's, on an ensemble map) and their texts, and the map's own warnings (maps.export.store_warnings) are in
+the summary and, in a GeoPackage, the layer's metadata.
 """
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -30,7 +35,7 @@ import numpy as np
 
 from ..errors import InputError
 from .cells import SOLVED, VERDICTS
-from .classes import CLASS_FILL, REASON_MEANINGS
+from .classes import CLASS_FILL, REASON_MEANINGS, warning_texts
 
 SEVERITY = ("no-go", "failed", "bad", "go", "no-snow")
 """Verdicts from the most severe: a segment's verdict is that of its most severe cell."""
@@ -108,6 +113,13 @@ DEM_UNITS = ("", "m", "metre", "meter", "metres", "meters")
 """Elevation units a DEM may declare (its band's unit type); none declared is taken as metres."""
 
 
+def segment_flags(flags: np.ndarray, cells) -> int:
+    """The OR of the ``warning_flags`` of ``cells`` (member-first arrays: every member), cells not written (255)
+    left out: every warning of the chain on some cell under a segment."""
+    v = np.stack([flags[(Ellipsis, *c)] for c in cells], axis=-1).astype(np.uint8).ravel()
+    return int(np.bitwise_or.reduce(v[v != CLASS_FILL], initial=0))
+
+
 def _dem_sampler(path):
     """elevation(x, y in the DEM's CRS) -> m (bilinear between pixel centres, NaN off the DEM), and the DEM's EPSG."""
     from scipy.interpolate import RegularGridInterpolator
@@ -169,7 +181,7 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
     from shapely.geometry import LineString, MultiLineString
 
     from .crs import axis_kind
-    from .export import open_store, pick_time, store_epsg
+    from .export import open_store, pick_time, store_epsg, store_warnings
 
     output = Path(output)
     if output.suffix.lower() not in ROAD_SUFFIXES or Path(roads).suffix.lower() not in ROAD_SUFFIXES:
@@ -193,7 +205,7 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
         raise InputError("exact", True, "with --dem (the full model at each segment's own grade)")
     if exact and member:
         raise InputError("exact", str(store), "a map without ensemble members (solve a member's map exactly)")
-    names = ["verdict", "reason", "verdict_class", "reason_class", "spare_drawbar_pull_N"]
+    names = ["verdict", "reason", "verdict_class", "reason_class", "spare_drawbar_pull_N", "warning_flags"]
     if member is not None:
         names += ["probability_of_go", "go_class"]
     if exact:
@@ -256,7 +268,7 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
                     row.update(verdict="off-map", verdict_class=CLASS_FILL, reason_class=CLASS_FILL,
                                reason_name="off_map", reason="no map cell under this segment",
                                worst_cell_x=math.nan, worst_cell_y=math.nan, spare_drawbar_pull_N=math.nan,
-                               go_cells=0, no_go_cells=0)
+                               go_cells=0, no_go_cells=0, warning_flags=0, warnings="")
                     if member:
                         row.update(probability_of_go=math.nan, probability_of_go_standard_error=math.nan,
                                    members_solved=0, members=int(arr["verdict"].shape[0]), go_rule=rule.text,
@@ -278,6 +290,9 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
                                reason=str(arr["reason"][c]), worst_cell_x=float(xs[c[1]]),
                                worst_cell_y=float(ys[c[0]]), spare_drawbar_pull_N=spare[worst],
                                go_cells=vs.count("go"), no_go_cells=vs.count("no-go"))
+                if cells:
+                    flags = segment_flags(arr["warning_flags"], cells)
+                    row.update(warning_flags=flags, warnings="; ".join(warning_texts(flags)))
                 if elevation is not None:
                     ends = np.asarray(piece.coords)[[0, -1]]
                     dx, dy = to_dem.transform(ends[:, 0], ends[:, 1])
@@ -299,12 +314,14 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
                 geoms.append(LineString(np.c_[gx, gy]))
     out = gpd.GeoDataFrame(pd.DataFrame(rows), geometry=geoms, crs=gdf.crs)
     out.attrs = {}
+    map_warnings = store_warnings(ds.attrs)
     output.parent.mkdir(parents=True, exist_ok=True)
     tmp = output.with_name(f".{output.stem}.writing{output.suffix}")
     tmp.unlink(missing_ok=True)
     try:
         if output.suffix.lower() == ".gpkg":
-            out.to_file(tmp, driver="GPKG", layer="segments")
+            out.to_file(tmp, driver="GPKG", layer="segments",
+                        layer_metadata={"warnings": json.dumps(map_warnings), "map": str(store)})
         else:
             out.to_file(tmp, driver="GeoJSON")
         tmp.replace(output)
@@ -313,7 +330,8 @@ def road_verdicts(roads, store, output, *, segment_length: float = 100.0, time: 
     counts = {v: int((out["verdict"] == v).sum()) for v in (*VERDICTS, "off-map")}
     summary = {"output": str(output), "roads": int(len(gdf)), "segments": int(len(out)), "time": label,
                "segment_length_m": float(segment_length), "counts": counts,
-               "length_m": {v: float(out.loc[out["verdict"] == v, "length_m"].sum()) for v in counts if counts[v]}}
+               "length_m": {v: float(out.loc[out["verdict"] == v, "length_m"].sum()) for v in counts if counts[v]},
+               "segments_with_warnings": int((out["warning_flags"] > 0).sum()), "warnings": map_warnings}
     if exact:
         summary["exact"] = {tag: {v: int((out[f"exact_verdict{tag}"] == v).sum()) for v in (*SOLVED, "not-solved")}
                             for tag in ("", "_reverse")}
