@@ -4,8 +4,8 @@
     PYTHONPATH=src python benchmarks/bench_drive_samples.py --samples 64 --compare 256
 
 One case: the built-in forwarder-8w in 0.62 m of an estimated snow (250 kg/m3, dry, rounded grains;
-snowwheel.estimate_snow), near its go / no-go depth. Prints the CPU and wall time of the draws in this process
-(one core; the Numba kernels compiled beforehand by a warm-up call, not counted), the time per draw, the
+snowwheel.estimate_snow), where most draws go (P(go) about 0.98), each with its steepest-slope search: the
+costly case. Prints the CPU and wall time of the draws in this process (one core; the Numba kernels compiled beforehand by a warm-up call, not counted), the time per draw, the
 probability of go with its standard error and the quantiles; with --compare M a second run of M draws (another
 seed) and whether each of its medians lies within the first run's stated 95 % interval.
 """

@@ -73,10 +73,11 @@ def test_a_mass_spread_is_drawn_and_a_bad_one_is_one_line(capsys):
 
 @pytest.mark.slow
 def test_the_forwarder_in_an_estimated_snow_128_against_512():
-    """The full model, forwarder-8w in 0.62 m of an estimated 250 kg/m3 snow (near its go / no-go depth): the
-    medians of 512 draws lie within the stated 95 % intervals of 128 and P(go) within 3 standard errors (the
-    issue's 256 against 4,096 draws is benchmarks/bench_drive_samples.py; here a quarter of the draws, some
-    150 s of the suite's time, with intervals twice as wide)."""
+    """The full model, forwarder-8w in 0.62 m of an estimated 250 kg/m3 snow (most draws go, each a full drive
+    with its steepest slope: the costly case): the medians of 512 draws lie within the stated 95 % intervals of
+    128 and P(go) within 3 standard errors (the issue's 256 against 4,096 draws is
+    benchmarks/bench_drive_samples.py; here a quarter of the draws, some 150 s of the suite's time, with
+    intervals twice as wide)."""
     from snowwheel.snowpack import estimate_snow
     snow = estimate_snow(density=250.0, liquid_water=0.0, grain_type="RG", warn=False, name="estimated 250")
     small = drive_samples("forwarder-8w", snow=snow, depth=0.62, samples=128, seed=11)

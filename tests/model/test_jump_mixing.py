@@ -65,3 +65,25 @@ def test_the_mixed_answer_is_continuous_in_the_load(case):
     mu = np.array([p.motion_resistance_coefficient for p in rows])
     assert (np.diff(z) > 0).all() and (np.diff(mu) > 0).all()
     assert np.abs(np.diff(mu)).max() <= 0.002
+
+
+def test_a_jump_of_the_load_is_mixed_so_that_the_pass_carries_its_load():
+    """docs/model.md M7: the 710/45-26.5 at 40 kN on its second pass in 0.1 m of estimated 300 kg/m3 snow sits
+    at a jump of F_z(z) across W (a bracket 1e-10 m wide, residuals -757 N and +1,139 N). A natural snow's pass
+    mixes the two sides in the shares that carry the load: its residual is 0 (one side's was +1,140 N, 2.9 % of
+    W) and its sinkage is the mixture (1 - w) z_lo + w z_hi with w = -r_lo / (r_hi - r_lo), from the reported
+    bracket (the deeper side alone, E3's reading, is off the load by r_hi)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        natural = sw.estimate_snow(density=300, wetness="dry", grain_type="RG", warn=False)
+    tyre = sw.resolve_tyre("710/45-26.5")
+    load = 40_000.0
+    d = sw.solve_passes(snow=natural, tyre=tyre, load=load, depth=0.1, passes=2).to_dict()["passes"][1]
+    jump = d["discontinuity"]
+    assert jump["variable"] == "sinkage"
+    (z_lo, z_hi), (r_lo, r_hi) = jump["bracket"], jump["residuals"]
+    assert r_lo < -0.01 * load and r_hi > 0.01 * load                 # a jump across W, both sides far from it
+    assert abs(d["residual_force_N"]) <= 1e-6 * load
+    w = -r_lo / (r_hi - r_lo)
+    assert d["sinkage_m"] == pytest.approx((1 - w) * z_lo + w * z_hi, rel=1e-9)
+    assert z_lo < d["sinkage_m"] < z_hi

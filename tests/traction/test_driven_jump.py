@@ -137,3 +137,44 @@ def test_every_ground_answer_holds_against_all_near_top_sinkages():
             for z in Cp.top_sinkages(r.sinkage):
                 assert _fz_minus_w(snow, tyre, load, state, slip, z) < 0.0, (snow.name, state, slip, z)
     assert grounds >= 20
+
+
+def test_a_natural_snow_s_driven_wheel_at_a_jump_mixes_the_sides_that_carry_the_load():
+    """docs/model.md M7 for the driven wheel: the forwarder's second axle (28.24 kN) braking at slip -0.3 in the
+    front axle's rut (0.271 m of estimated 250 kg/m3 natural snow, compacted to 441 kg/m3, s_cop 0.112 m; a state
+    of the drive in 0.5 m at -2 %). F_z - W is about -W up to z = 0.056 m and jumps to about +2 W there (bracketed
+    here by bisection on the force kernel, independently of the solver). The answer mixes the two sides in the
+    shares that carry the load: F_z = W, and its axle torque and drawbar pull are the kernel's mixture (one side,
+    E3's reading, gave a torque of -6.6 kN m and a pull of -7.8 kN, with F_z about 3 W)."""
+    from snowwheel.forces import layout as Lay
+    m = resolve_machine("forwarder-8w")
+    snow = estimate_snow(density=250.0, liquid_water=0.0, grain_type="RG", warn=False, name="natural 250")
+    tyre, load, slip = resolve_tyre(m.tyre_spec(1)), 28237.50506362445, -0.3
+    state = SnowState(depth=0.27060740509706527, carried_compression=0.11168033450143484, pass_number=2,
+                      density=441.2078815216323)
+    r = solve_driven(snow=snow, tyre=tyre, load=load, state=state, slip=slip)
+    assert r.regime == "snow" and r.discontinuity
+    assert r.vertical_force == pytest.approx(load, rel=1e-9)
+    # the jump, by bisection on F_z - W (the kernel alone)
+    lo, hi = 0.05, 0.06
+    assert _fz_minus_w(snow, tyre, load, state, slip, lo) < 0 < _fz_minus_w(snow, tyre, load, state, slip, hi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _fz_minus_w(snow, tyre, load, state, slip, mid) < 0:
+            lo = mid
+        else:
+            hi = mid
+    ps = prepare(snow, tyre, load, None, state, "none", SolverOptions(), slip)[0]
+    sides = []
+    for z in (lo, hi):
+        out = np.zeros(Lay.N_OUT)
+        Cp.load_residual(z, slip, ps.prm, ps.table, ps.rule.x, ps.rule.w, ps.rule.q, out)
+        sides.append(out)
+    f_lo, f_hi = sides[0][Lay.O_FZ] - load, sides[1][Lay.O_FZ] - load
+    assert f_lo < -0.5 * load and f_hi > 0.5 * load                       # a jump, not a root
+    w = -f_lo / (f_hi - f_lo)
+    mixed = (1 - w) * sides[0] + w * sides[1]
+    assert lo - 1e-9 <= r.sinkage <= hi + 1e-9
+    assert r.axle_torque == pytest.approx(-mixed[Lay.O_T], rel=1e-4)
+    deeper = -sides[1][Lay.O_T]
+    assert abs(r.axle_torque - deeper) > 0.2 * abs(deeper)                 # not the deeper side's alone

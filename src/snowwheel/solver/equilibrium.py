@@ -806,13 +806,22 @@ def refine_sinkage(ctx, z_lo, f_lo, z_hi, f_hi, slip_hi, rtol, result, diag):
     froot = load_residual(root, ctx)  # leave ``out`` and the slip at the root
     # a bracket collapsed below JUMP_WIDTH without a root within the tolerance: F_z(z) jumps there
     jump = load_jumps(froot, z_lo, z_hi, f_lo, f_hi, prm, rtol * load)
-    if jump and root != z_hi:
+    mixed = False
+    slip_mix = 0.0
+    status_mix = 0.0
+    if jump and prm[P_NATURAL] > 0.5 and f_lo < 0.0 <= f_hi:
+        # a natural snow: the two sides mixed in the shares that carry the load (docs/model.md M7)
+        root, slip_mix, froot, status_mix = mix_load_jump(ctx, z_lo, slip_lo, z_hi, slip_hi)
+        mixed = True
+    elif jump and root != z_hi:
         # F_z(z) jumps across W: the wheel sits at the jump, on the side where the snow carries the load (E3)
         state[0] = slip_hi
         froot = load_residual(z_hi, ctx)
         root = z_hi
     result[0] = root
-    result[1] = state[0]
+    result[1] = slip_mix if mixed else state[0]
+    if mixed:
+        state[2] = status_mix
     result[3] = counter[0]
     if not balanced(int(state[2])):
         result[2] = state[2]
@@ -823,6 +832,34 @@ def refine_sinkage(ctx, z_lo, f_lo, z_hi, f_hi, slip_hi, rtol, result, diag):
         result[2] = SNOW_TORQUE_JUMP if state[2] == SLIP_JUMP else NOT_CONVERGED
     else:
         result[2] = OK if state[2] == OK else SNOW_TORQUE_JUMP
+
+
+@kernel
+def mix_load_jump(ctx, z_lo, slip_lo, z_hi, slip_hi):
+    """A natural snow's wheel at a jump of F_z(z) across W (docs/model.md M7): no sinkage carries the load, the
+    shallower side too little, the deeper too much, so the wheel passes from one state to the other along the
+    rut in the shares that carry it on average, w = -f_lo / (f_hi - f_lo) on the deeper side: ``out`` becomes
+    (1 - w) out(z_lo) + w out(z_hi), so F_z is W, T stays 0 (each side's is, or M6's mixture), and the sinkage
+    and slip are the same mixture. Where a side's re-evaluation no longer balances its torque or no longer
+    brackets W, the deeper side alone (E3). Returns (sinkage, slip, F_z - W, the sides' torque-balance status)."""
+    prm, table, gx, gw, gq, out, counter, state, diag = ctx
+    state[0] = slip_lo
+    f_lo = load_residual(z_lo, ctx)
+    i_lo = state[0]
+    st_lo = state[2]
+    side = out.copy()
+    state[0] = slip_hi
+    f_hi = load_residual(z_hi, ctx)
+    i_hi = state[0]
+    st = state[2]
+    if not (balanced(int(st_lo)) and balanced(int(st)) and f_lo < 0.0 <= f_hi):
+        return z_hi, i_hi, f_hi, st
+    w = -f_lo / (f_hi - f_lo)
+    for k in range(out.shape[0]):
+        out[k] = (1.0 - w) * side[k] + w * out[k]
+    if st_lo == SLIP_JUMP:
+        st = SLIP_JUMP
+    return (1.0 - w) * z_lo + w * z_hi, (1.0 - w) * i_lo + w * i_hi, out[O_FZ] - prm[P_LOAD], st
 
 
 @kernel

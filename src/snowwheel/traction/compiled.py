@@ -15,8 +15,8 @@ import math
 import numpy as np
 
 from .._jit import kernel
-from ..forces.layout import (O_FY, O_FZ, O_T, O_THCS, O_THMAX, O_THTAU, P_A, P_DEPTH, P_FIRST, P_LOAD, P_R, P_R0,
-                             P_RD, P_RHOIN, P_SCOP, P_TLIM)
+from ..forces.layout import (O_FY, O_FZ, O_T, O_THCS, O_THMAX, O_THTAU, P_A, P_DEPTH, P_FIRST, P_LOAD, P_NATURAL, P_R,
+                             P_R0, P_RD, P_RHOIN, P_SCOP, P_TLIM)
 from ..forces.resultants import evaluate
 from ..solver import chain as Ch
 from ..solver import equilibrium as Eq
@@ -189,6 +189,10 @@ def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
     z, res, b_lo, b_flo, b_hi, b_fhi = _root(z_lo, z_hi, f_lo, f_hi, ftol, slip, prm, table, gx, gw, gq, out, info)
     tol = rtol * load
     if math.isfinite(res) and Eq.load_jumps(res, b_lo, b_hi, b_flo, b_fhi, prm, tol):
+        if prm[P_NATURAL] > 0.5 and b_flo < 0.0 <= b_fhi and mix_load_jump(b_lo, b_hi, slip, prm, table, gx, gw,
+                                                                            gq, out, info):
+            # a natural snow: the jump's two sides mixed in the shares that carry the load (docs/model.md M7)
+            return _settled(info[0], out[O_FZ] - load, z_lo, z_hi, f_lo, f_hi, load, math.inf, info)
         # F_z(z) jumps across W (theta_tau moving between shear-failure windows): the wheel sits at the jump, on
         # the side where the snow carries the load, as the towed wheel does (docs/model.md E3); settled there
         # whatever its residual (the jump's step)
@@ -198,6 +202,26 @@ def _cold(slip, prm, table, gx, gw, gq, rtol, ftol, out, info):
         info[I_JUMP] = 1.0
         return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, math.inf, info)
     return _settled(z, res, z_lo, z_hi, f_lo, f_hi, load, tol, info)
+
+
+@kernel
+def mix_load_jump(z_lo, z_hi, slip, prm, table, gx, gw, gq, out, info):
+    """A natural snow's driven wheel at slip i where F_z(z) jumps across W between z_lo and z_hi (docs/model.md
+    M7, as solver.equilibrium.mix_load_jump for the towed wheel): ``out`` becomes (1 - w) out(z_lo) + w out(z_hi)
+    with w = -f_lo / (f_hi - f_lo), so F_z is W, and info[0] the sinkage (1 - w) z_lo + w z_hi, info[I_JUMP] 1;
+    False (``out`` at z_hi) where the sides' re-evaluation no longer brackets W."""
+    f_lo = load_residual(z_lo, slip, prm, table, gx, gw, gq, out)
+    side = out.copy()
+    f_hi = load_residual(z_hi, slip, prm, table, gx, gw, gq, out)
+    info[1] += 2
+    info[I_JUMP] = 1.0
+    if not (f_lo < 0.0 <= f_hi):
+        return False
+    w = -f_lo / (f_hi - f_lo)
+    for k in range(out.shape[0]):
+        out[k] = (1.0 - w) * side[k] + w * out[k]
+    info[0] = (1.0 - w) * z_lo + w * z_hi
+    return True
 
 
 @kernel

@@ -295,8 +295,9 @@ def _solve_at_slip(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: f
 
 def _result(ps: _Pass, tyre: Tyre, load: float, state: SnowState, slip: float, z: float,
             regime: str, discontinuity: bool = False) -> DrivenResult:
-    """The DrivenResult at (z, i): the pass fields as solver.chain.pass_fields derives them for a towed wheel."""
-    out = ps.forces(z, slip)
+    """The DrivenResult at (z, i): the pass fields as solver.chain.pass_fields derives them for a towed wheel. At
+    a jump of a natural snow the kernel's output is the mixture of the jump's sides (docs/model.md M7), kept."""
+    out = ps.out.copy() if discontinuity and ps.prm[Lay.P_NATURAL] > 0.5 else ps.forces(z, slip)
     row = np.zeros(Ch.N_RES)
     row[Ch.R_Z] = z
     row[Ch.R_SLIP] = slip
