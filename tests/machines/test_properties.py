@@ -93,7 +93,7 @@ def test_no_depth_inversion_and_deeper_snow_holds_a_steeper_descent():
     # the steepest descent the machine holds grows with the depth while the tractor's braking traction barely
     # changes; no mobility no-go inverts. (With the towed wheel read at its own side of a jump of T(i) the
     # trailer resisted 24 kN at 0.45 m and held a 20 % descent there; with the two sides mixed, docs/model.md M6,
-    # it resists 17 kN and holds 19 %.)
+    # it resists 17 kN and holds 19 %; with the driven wheels at a jump of F_z mixed too, M7, 17.9 %.)
     res = grid(machines=("farm-tractor-trailer",), snows=((120.0, "dry"),), depths=(0.05, 0.2, 0.45, 0.8),
                slopes=(-20.0, 0.0, 25.0))
     up, down, deep, over, answered, held = inversions(res)

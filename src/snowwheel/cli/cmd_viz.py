@@ -155,12 +155,20 @@ def register(app: typer.Typer) -> None:
                                             help="seconds one solve may take"),
         maps: Optional[List[Path]] = typer.Option(None, "--maps", help="a map store (snowwheel map -o X.zarr) or "
                                                   "a folder of them, for the page's Map tab; repeatable"),
+        base_layer: Optional[str] = typer.Option(None, "--base-layer", help="an XYZ tile URL with {z}, {x}, {y} "
+                                                 "(e.g. https://tile.openstreetmap.org/{z}/{x}/{y}.png) drawn "
+                                                 "under latitude/longitude maps where reachable; default none"),
+        attribution: str = typer.Option("", "--base-layer-attribution", help="the base layer's attribution, "
+                                        "shown beside the map (e.g. '© OpenStreetMap contributors')"),
     ):
         """Start the planner's web page and its JSON API (OpenAPI at /openapi.json)."""
+        from ..web.app import check_base_layer
         from ..web.app import serve as run
         from ..web.mapstores import find_stores
         find_stores(maps or ())            # a path that holds no map store: one line, exit 2, before the server
-        run(host=host, port=port, solve_timeout=solve_timeout, maps=tuple(maps or ()))
+        check_base_layer(base_layer)
+        run(host=host, port=port, solve_timeout=solve_timeout, maps=tuple(maps or ()), base_layer=base_layer,
+            base_layer_attribution=attribution)
 
 
 def _register_sensitivity(plot: typer.Typer) -> None:

@@ -19,6 +19,8 @@
 - ``GET  /api/maps/{store}/cell``   one cell (``?day=K&x=I&y=J``, indices; ``&lead=L&member=M`` on an ensemble
   store): verdict, reason, inputs, numbers and the ``POST /api/drive`` body that solves its inputs with the
   full model; on an ensemble store one member's, with the members' verdict counts
+- ``GET  /api/basemap``             the map tab's optional base layer (``snowwheel serve --base-layer URL``): an
+  XYZ tile URL template and its attribution, or url null (none: the page draws the map alone, offline)
 - ``GET  /openapi.json``            this API, documented
 
 Bounds: request bodies over ``max_body`` bytes answer 413 (declared or chunked); more than
@@ -333,10 +335,25 @@ def _error(status: int, loc: list, msg: str, typ: str) -> JSONResponse:
     return JSONResponse(status_code=status, content=_writable({"detail": [{"loc": loc, "msg": msg, "type": typ}]}))
 
 
+def check_base_layer(url: str | None) -> str | None:
+    """An XYZ tile URL template for the map tab's optional base layer (http or https, with {z}, {x} and {y});
+    None: none. Raises InputError otherwise."""
+    if url is None:
+        return None
+    ok = (isinstance(url, str) and url.startswith(("http://", "https://")) and len(url) <= 2000
+          and all(k in url for k in ("{z}", "{x}", "{y}")))
+    if not ok:
+        raise InputError("base_layer", url, "an XYZ tile URL, http or https, with {z}, {x} and {y}")
+    return url
+
+
 def create_app(*, max_body: int = MAX_BODY, solve_timeout: float = SOLVE_TIMEOUT, workers: int = WORKERS,
-               cache_size: int = CACHE_SIZE, max_requests: int = MAX_REQUESTS, maps=()) -> FastAPI:
+               cache_size: int = CACHE_SIZE, max_requests: int = MAX_REQUESTS, maps=(),
+               base_layer: str | None = None, base_layer_attribution: str = "") -> FastAPI:
     """The web application (one per server). Arguments bound the request size and the solves; ``maps``: map
-    stores, or folders of them, the page can open (web.mapstores.find_stores)."""
+    stores, or folders of them, the page can open (web.mapstores.find_stores); ``base_layer``: an XYZ tile URL
+    template (check_base_layer) the map tab draws under a latitude/longitude map where it is reachable, with
+    ``base_layer_attribution`` beside it (None: no base layer; the page needs no tile server)."""
     from .. import __version__
     from .mapstores import MapStores, StoreError
 
@@ -347,6 +364,8 @@ def create_app(*, max_body: int = MAX_BODY, solve_timeout: float = SOLVE_TIMEOUT
     app.state.solver = solver
     stores = MapStores(maps)
     app.state.maps = stores
+    base = {"url": check_base_layer(base_layer), "attribution": str(base_layer_attribution or "")[:500],
+            "tile_size_px": 256, "max_zoom": 19}
     figure_lock = threading.Lock()   # matplotlib's text and font caches are not thread-safe
 
     @app.exception_handler(RequestValidationError)
@@ -480,6 +499,12 @@ def create_app(*, max_body: int = MAX_BODY, solve_timeout: float = SOLVE_TIMEOUT
         res = await driven(req)
         out = await solver.run("traction:" + req.cache_key(), lambda: _traction(req, res))
         return Response(json.dumps(json_safe(out), allow_nan=False), media_type="application/json")
+
+    @app.get("/api/basemap", summary="The map tab's optional base layer (snowwheel serve --base-layer)",
+             response_description="{url (an XYZ tile URL template with {z}, {x}, {y}, or null: none), "
+                                  "attribution, tile_size_px, max_zoom}")
+    async def basemap() -> dict:
+        return base
 
     @app.get("/api/maps", summary="The map stores this server serves (snowwheel serve --maps)")
     async def maps_list() -> list[dict]:

@@ -1,13 +1,19 @@
 // snowwheel map tab: a map store's verdict (or probability of go) for one day, drawn on a <canvas> with its
-// legend (no tile server, no script from elsewhere: it works offline); a click on a cell shows its inputs and
-// the full model's answer for them. Uses only the documented JSON API (/openapi.json): GET /api/maps,
-// GET /api/maps/{store}/layer, GET /api/maps/{store}/cell, POST /api/drive. Loaded after app.js (post(),
-// showErrors()) and machine.js (the tabs).
+// legend (no tile server needed, no script from elsewhere: it works offline); a click on a cell shows its inputs
+// and the full model's answer for them. Where the server names a base layer (snowwheel serve --base-layer, an
+// XYZ tile URL) and the map is in latitude/longitude, its tiles are drawn on a canvas under the map, each in
+// horizontal strips so that Web Mercator's latitude scale is followed, and the cells over them translucent;
+// tiles that do not load are left out and a note says so. Uses only the documented JSON API (/openapi.json):
+// GET /api/basemap, GET /api/maps, GET /api/maps/{store}/layer, GET /api/maps/{store}/cell, POST /api/drive.
+// Loaded after app.js (post(), showErrors()) and machine.js (the tabs).
 "use strict";
 (function () {
   const $ = (id) => document.getElementById(id);
   const NO_VALUE = 255;
   let stores = [], layer = null, codes = null, picked = null, seq = 0, cellSeq = 0, started = false;
+  let base = { url: null }, baseDrawn = 0;
+  const tiles = new Map();   // tile URL -> {img, state: "loading" | "ok" | "failed"}
+  const TILE_STRIPS = 16, MAX_TILES = 64, CELL_ALPHA = 0.7;
   const esc = (s) => String(s).replace(/[&<>"]/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;" }[c]));
   const INPUT_LABELS = { snow_depth_m: ["snow depth", 3], snow_density_kg_m3: ["snow density", 1],
                          liquid_water: ["liquid water (volume fraction)", 4], slope_pct: ["slope (uphill)", 1] };
@@ -66,11 +72,78 @@
              X: (v) => (v - x0) / (x1 - x0) * W, Y: (v) => (y1 - v) / (y1 - y0) * H };
   }
 
+  const lonlatMap = () => /degree/.test(layer.x.units) && /degree/.test(layer.y.units);
+  const mercY = (lat, n) => {   // Web Mercator tile row (fractional) of a latitude at 2^z = n tiles
+    const r = Math.max(-85.05112878, Math.min(85.05112878, lat)) * Math.PI / 180;
+    return (1 - Math.log(Math.tan(r) + 1 / Math.cos(r)) / Math.PI) / 2 * n;
+  };
+  const mercLat = (y, n) => { const t = Math.PI - 2 * Math.PI * y / n; return Math.atan(Math.sinh(t)) * 180 / Math.PI; };
+
+  function baseNote(text) { $("map_base_note").textContent = text; }
+
+  function baseTiles(g) {   // the tiles (z, column, row) that cover the map, at most MAX_TILES, at about its scale
+    const span = g.x1 - g.x0;
+    let z = Math.max(0, Math.min(base.max_zoom || 19, Math.round(Math.log2(g.W / 256 * 360 / span))));
+    for (;; z--) {
+      const n = 2 ** z, c0 = Math.floor((g.x0 + 180) / 360 * n), c1 = Math.floor((g.x1 + 180) / 360 * n);
+      const r0 = Math.floor(mercY(g.y1, n)), r1 = Math.floor(mercY(g.y0, n));
+      if ((c1 - c0 + 1) * (r1 - r0 + 1) <= MAX_TILES || z === 0) return { z, n, c0, c1, r0: Math.max(r0, 0), r1: Math.min(r1, n - 1) };
+    }
+  }
+
+  function drawTile(ctx, g, t, col, row, img) {   // one tile, in strips of its rows of pixels
+    const lonA = col / t.n * 360 - 180, lonB = (col + 1) / t.n * 360 - 180, xa = g.X(lonA), w = g.X(lonB) - xa;
+    const h = img.naturalHeight || 256, sh = h / TILE_STRIPS;
+    for (let k = 0; k < TILE_STRIPS; k++) {
+      const ya = g.Y(mercLat(row + k / TILE_STRIPS, t.n)), yb = g.Y(mercLat(row + (k + 1) / TILE_STRIPS, t.n));
+      ctx.drawImage(img, 0, k * sh, img.naturalWidth || 256, sh, xa, ya, w, yb - ya + 0.5);
+    }
+  }
+
+  function drawBase(g) {   // the base layer under the map; true where a tile is drawn or still loading
+    const bc = $("map_base");
+    if (!base.url || !lonlatMap()) {
+      bc.hidden = true;
+      baseNote(base.url ? "base layer: not drawn under a map that is not in latitude/longitude (its tiles are)" : "");
+      return false;
+    }
+    bc.hidden = false; bc.width = g.W; bc.height = g.H;
+    const ctx = bc.getContext("2d"), t = baseTiles(g);
+    let ok = 0, failed = 0, all = 0;
+    for (let row = t.r0; row <= t.r1; row++) {
+      for (let col = t.c0; col <= t.c1; col++) {
+        all++;
+        const wrapped = ((col % t.n) + t.n) % t.n;
+        const src = base.url.replace("{z}", t.z).replace("{x}", wrapped).replace("{y}", row);
+        let e = tiles.get(src);
+        if (!e) {
+          e = { img: new Image(), state: "loading" };
+          tiles.set(src, e);
+          e.img.onload = () => { e.state = "ok"; if (layer) draw(); };
+          e.img.onerror = () => { e.state = "failed"; if (layer) draw(); };
+          e.img.src = src;   // no crossOrigin: the base canvas is never read back
+        }
+        if (e.state === "ok") { drawTile(ctx, g, t, col, row, e.img); ok++; }
+        if (e.state === "failed") failed++;
+      }
+    }
+    const att = base.attribution ? ` (${base.attribution})` : "";
+    baseNote(failed === all ? `base layer not reachable: the map is drawn without it${att}` :
+             `base layer: ${ok} of ${all} tiles at zoom ${t.z}${failed ? `, ${failed} not reachable` : ""}${att}`);
+    document.body.dataset.baseTiles = String(ok);
+    document.body.dataset.baseTilesFailed = String(failed);
+    if (ok + failed === all && baseDrawn !== ok + 1000 * failed) { baseDrawn = ok + 1000 * failed; bump("baseUpdates"); }
+    if (failed === all) bc.hidden = true;
+    return failed < all;
+  }
+
   function draw() {
     if (!layer) return;
     const g = geometry(), cv = $("map_canvas"), ctx = cv.getContext("2d");
     cv.width = g.W; cv.height = g.H;
-    ctx.fillStyle = "#ffffff"; ctx.fillRect(0, 0, g.W, g.H);
+    const under = drawBase(g);
+    if (under) ctx.globalAlpha = CELL_ALPHA;   // the cells translucent over the base layer
+    else { ctx.fillStyle = "#ffffff"; ctx.fillRect(0, 0, g.W, g.H); }
     const nx = layer.x.values.length, ny = layer.y.values.length;
     for (let j = 0; j < ny; j++) {
       const ya = g.Y(g.ye[j]), yb = g.Y(g.ye[j + 1]);
@@ -84,6 +157,7 @@
                      Math.ceil(Math.abs(xb - xa)) + 1, Math.ceil(Math.abs(yb - ya)) + 1);
       }
     }
+    ctx.globalAlpha = 1;
     if (picked) {
       const [i, j] = picked;
       ctx.strokeStyle = "#000000"; ctx.lineWidth = 2;
@@ -159,6 +233,7 @@
       if (mine !== seq) return;
       layer = null; codes = null;
       const cv = $("map_canvas"); cv.getContext("2d").clearRect(0, 0, cv.width, cv.height);
+      $("map_base").hidden = true; baseNote("");
       $("map_legend").innerHTML = ""; warnings([]); clearCell();
       mapError(e.payload || { detail: String(e) });
       $("map_status").textContent = "error"; document.body.dataset.mapState = "error";
@@ -240,6 +315,9 @@
 
   async function start() {
     started = true;
+    try {
+      base = await getJSON("/api/basemap");
+    } catch (e) { base = { url: null }; }
     try {
       stores = await getJSON("/api/maps");
     } catch (e) { mapError(e.payload || { detail: String(e) }); document.body.dataset.mapState = "error"; bump("mapUpdates"); return; }
