@@ -51,6 +51,9 @@ def test_store_holds_integer_classes_and_the_inputs_used(store):
     text = ds.verdict.values.astype(str)
     assert np.array_equal(vc, np.vectorize(VERDICTS.index)(text))       # every cell's class is its verdict's
     assert (rc != CLASS_FILL).all()
+    # the classes gathered from the emulator's codes (maps.run.table_classes) are those of each cell's own texts
+    assert np.array_equal(rc, reason_classes(ds.verdict.values, ds.reason.values))
+    assert np.array_equal(vc, verdict_classes(ds.verdict.values))
     assert set(REASON_CLASSES[k][1] for k in np.unique(rc[text == "bad"])) == {"bad"}
     assert ds.verdict_class.attrs["flag_meanings"] == "go no_go bad no_snow failed"
     assert list(ds.verdict_class.attrs["flag_values"]) == [0, 1, 2, 3, 4]

@@ -124,8 +124,12 @@ def test_an_unreachable_base_layer_leaves_the_map_as_without_one(page_server, br
         assert not browser.find_element(By.ID, "map_base").is_displayed()
         # the cells opaque in their legend's colours, as on a page without a base layer
         seen = browser.execute_script("""
-            const cv = document.getElementById('map_canvas'), px = cv.getContext('2d').getImageData(0, 0, cv.width, cv.height).data;
-            let n = 0; for (let k = 0; k < px.length; k += 4) if (px[k] === 0x2e && px[k + 1] === 0x7d && px[k + 2] === 0x32 && px[k + 3] === 255) n++;
+            const cv = document.getElementById('map_canvas');
+            const px = cv.getContext('2d').getImageData(0, 0, cv.width, cv.height).data;
+            let n = 0;
+            for (let k = 0; k < px.length; k += 4) {
+              if (px[k] === 0x2e && px[k + 1] === 0x7d && px[k + 2] === 0x32 && px[k + 3] === 255) n++;
+            }
             return n;""")
         assert seen > 0
 

@@ -138,15 +138,17 @@ WARNING_FLAGS = _warning_meanings()
 (snowpack.estimate.OUTSIDE_FLAGS), the per-cell form of the warning the CLI prints for one snow."""
 
 
-def warning_flags(verdict, density, water) -> np.ndarray:
+def warning_flags(verdict, density, water, verdict_class=None) -> np.ndarray:
     """``warning_flags`` of a block, flat: for the cells the model solved (go, no-go, failed), the bits of the
-    estimate ranges their snow (density, liquid water volume fraction) lies outside; 0 elsewhere."""
+    estimate ranges their snow (density, liquid water volume fraction) lies outside; 0 elsewhere
+    (``verdict_class``: the verdicts' classes where known, else from ``verdict``)."""
     from ..snowpack.estimate import outside_flags
     from ..snowpack.icssg import mass_fraction_from_volume
     rho = np.asarray(density, dtype=float).ravel()
     with np.errstate(invalid="ignore", divide="ignore"):
         w = mass_fraction_from_volume(np.asarray(water, dtype=float).ravel(), rho)
-    solved = np.isin(verdict_classes(np.asarray(verdict).ravel()), [VERDICTS.index(v) for v in SOLVED])
+    vc = verdict_classes(np.asarray(verdict).ravel()) if verdict_class is None else np.asarray(verdict_class).ravel()
+    solved = np.isin(vc, [VERDICTS.index(v) for v in SOLVED])
     return np.where(solved, outside_flags(rho, w), 0).astype(np.uint8)
 
 
@@ -155,12 +157,25 @@ def warning_texts(flags: int) -> list[str]:
     return [text for bit, _m, text in WARNING_FLAGS if int(flags) & bit]
 
 
-def gis_arrays(verdict, reason, depth, density, water, slope) -> dict[str, np.ndarray]:
+def gis_arrays(verdict, reason, depth, density, water, slope, classes=None) -> dict[str, np.ndarray]:
     """A block's GIS_NAMES arrays, flat: the classes of its verdicts and reasons, the warning bits of its solved
-    cells, its inputs (SI; slope rise over run, None: level)."""
+    cells, its inputs (SI; slope rise over run, None: level). ``classes``: (verdict_class, reason_class) where
+    the caller knows them (maps.run.compute_block: from the emulator's codes), else from the texts."""
     ins = input_arrays(depth, density, water, slope)
-    return {"verdict_class": verdict_classes(verdict), "reason_class": reason_classes(verdict, reason),
-            "warning_flags": warning_flags(verdict, density, water), **{k: a.ravel() for k, a in ins.items()}}
+    vc, rc = (verdict_classes(verdict), reason_classes(verdict, reason)) if classes is None else classes
+    return {"verdict_class": vc, "reason_class": rc, "warning_flags": warning_flags(verdict, density, water, vc),
+            **{k: a.ravel() for k, a in ins.items()}}
+
+
+def class_lookup(verdicts, reasons) -> tuple[np.ndarray, np.ndarray]:
+    """(verdict class, reason class) of every pair of ``verdicts`` (n,) and ``reasons`` (m,), as (n, m) tables:
+    the classes of a block whose cells each take one verdict and one reason of a few, gathered instead of decided
+    cell by cell (the same verdict_classes and reason_classes, on n x m pairs)."""
+    v = np.asarray(verdicts)
+    r = np.asarray(reasons)
+    vv, rr = np.repeat(v, r.size), np.tile(r, v.size)
+    shape = (v.size, r.size)
+    return verdict_classes(vv).reshape(shape), reason_classes(vv, rr).reshape(shape)
 
 
 def gis_variables(dims, shape, chunks) -> dict:

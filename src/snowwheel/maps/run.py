@@ -29,7 +29,7 @@ from .._files import check_not_input
 from ..errors import InputError
 from .cells import NEAR_BULK_DENSITY, NEAR_BULK_WATER, NUMBERS, VERDICTS, CellInput, cell_layers, \
     check_layers_method, check_passes, classify_codes, classify_input, machine_cell, near_bulk
-from .classes import GIS_NAMES, gis_arrays
+from .classes import GIS_NAMES, class_lookup, gis_arrays, reason_classes, verdict_classes
 from .emulator import MAX_SOLVES, REGIMES, Table, build_table, check_error, emulate_codes, parsed_table, table_axes, \
     utf8_cut
 from ..sweeps.store import to_netcdf, work_path
@@ -123,6 +123,15 @@ def _identity(path, machine, passes, exact, mapping, model_name, sample, seed, m
     return hashlib.sha256(key.encode()).hexdigest()
 
 
+def table_classes(table, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """(verdict class, reason class) of every (regime, node) pair of an emulator table's cells, as
+    (len(REGIMES), nodes) tables (classes.class_lookup; built once per table and reason width)."""
+    cache = table.__dict__.setdefault("_classes", {})
+    if width not in cache:
+        cache[width] = class_lookup(np.array(REGIMES, dtype=VERDICT_DTYPE), table.node_reasons(width))
+    return cache[width]
+
+
 def compute_block(depth, density, water, slope=None, *, machine, model, table_json: str | None,
                   passes: int = 1, width: int = REASON_WIDTH, layers=None,
                   hybrid: bool = False) -> dict[str, np.ndarray]:
@@ -139,8 +148,12 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
     code, texts = classify_codes(depth, density, water, slope, layers)
     code = code.ravel()
     klass = np.array([b"", *(b"bad" if t.startswith("bad") else b"no-snow" for t in texts)], dtype=VERDICT_DTYPE)
-    out = {"verdict": klass[code], "reason": np.array([b"", *(utf8_cut(t, width) for t in texts)],
-                                                      dtype=f"S{width}")[code]}
+    why = np.array([b"", *(utf8_cut(t, width) for t in texts)], dtype=f"S{width}")
+    out = {"verdict": klass[code], "reason": why[code]}
+    # the GIS classes gathered from the codes (classes.class_lookup) where the cell's verdict and reason are one of
+    # a few; the cells the full model solves are classed from their texts below
+    vclass = verdict_classes(klass)[code]
+    rclass = reason_classes(klass, why)[code]
     for k in NUMBERS:
         out[k] = np.full(code.size, np.nan)
     out["exact_cell"] = np.zeros(code.size, dtype=bool)
@@ -156,8 +169,16 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
         if em.size:
             table = parsed_table(table_json)
             reg, vals, node = emulate_codes(table, d[em], r[em], w[em], s[em])
-            res = {"verdict": np.array(REGIMES, dtype=VERDICT_DTYPE)[reg], "reason": table.node_reasons(width)[node],
+            regimes, reasons = np.array(REGIMES, dtype=VERDICT_DTYPE), table.node_reasons(width)
+            vc_node, rc_node = table_classes(table, width)
+            res = {"verdict": regimes[reg], "reason": reasons[node],
                    "reason_node": node.astype(np.int32), **{k: vals[:, j] for j, k in enumerate(NUMBERS)}}
+            if reasons.size:
+                vclass[ok[em]] = vc_node[reg, node]
+                rclass[ok[em]] = rc_node[reg, node]
+            else:   # a table without nodes: the empty reasons' classes
+                vclass[ok[em]] = verdict_classes(res["verdict"])
+                rclass[ok[em]] = reason_classes(res["verdict"], res["reason"])
             for k, v in res.items():
                 if em.size == code.size:
                     out[k] = v
@@ -174,7 +195,9 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
         for k in NUMBERS:
             out[k][ok[at]] = [x[k] for x in rows]
         out["exact_cell"][ok[at]] = True
-    out.update(gis_arrays(out["verdict"], out["reason"], depth, density, water, slope))
+        vclass[ok[at]] = verdict_classes(out["verdict"][ok[at]])
+        rclass[ok[at]] = reason_classes(out["verdict"][ok[at]], out["reason"][ok[at]])
+    out.update(gis_arrays(out["verdict"], out["reason"], depth, density, water, slope, classes=(vclass, rclass)))
     return {k: v.reshape(shape) for k, v in out.items()}
 
 
