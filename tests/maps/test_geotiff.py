@@ -2,6 +2,7 @@
 zlib) and by Pillow's libtiff (LZW, Deflate, the predictors), and a GeoTIFF slope in a map (docs/maps.md,
 "Input")."""
 import json
+import math
 import struct
 import zlib
 
@@ -193,11 +194,12 @@ def test_what_the_reader_refuses_in_one_line(example_nc, tmp_path):
     _refused(write_tiff(tmp_path / "jpeg.tif", arr, tags={259: (3, [7])}), like,
              "a GeoTIFF GDAL reads (jpeg.tif, band 1: IReadBlock failed", crs=crs)
     _refused(write_tiff(tmp_path / "rgb.tif", arr, tags={277: (3, [3])}), like, "a single-band GeoTIFF", crs=crs)
+    # another CRS is sampled through pyproj (test_a_slope_in_another_crs_is_reprojected), so a raster near the
+    # origin of TM35FIN does not cover the map, in one line naming both extents
     _refused(write_tiff(tmp_path / "tm.tif", arr, keys=geokeys(model=1, epsg=3067)), like,
-             "a GeoTIFF in EPSG:4326 (it is in EPSG:3067: reproject it, e.g. gdalwarp -t_srs EPSG:4326",
-             crs=crs, units="percent")
-    _refused(write_tiff(tmp_path / "nad.tif", arr, keys=geokeys(epsg=4269)), like,
-             "(it is in EPSG:4269 latitude/longitude: reproject it", crs=crs, units="percent")
+             "a slope raster covering the map's cells (its pixel centres span x 24.90625 to 25.59375, y 61.90625 to "
+             "62.84375 in EPSG:3067; the map's cell centres there span x 395257.3 to 418131.5", crs=crs,
+             units="percent")
     _refused(write_tiff(tmp_path / "bare.tif", arr, scale=None), like, "a georeferenced GeoTIFF", crs=crs)
     _refused(write_tiff(tmp_path / "nounits.tif", arr), like,
              "slope_units = None is invalid; allowed: percent or degrees: the GeoTIFF nounits.tif names no units",
@@ -249,8 +251,62 @@ def test_a_projected_geotiff_on_a_projected_map(tmp_path):
     g, how = read_slope(tmp_path / "s.tif", km.rsn.isel(time=0), ["y", "x"], crs=crs)
     np.testing.assert_allclose(g.values, arr[::-1] / 100.0, rtol=1e-12)
     write_tiff(tmp_path / "laea.tif", arr, keys=geokeys(model=1, epsg=3035), units="percent")
-    with pytest.raises(InputError, match=r"a GeoTIFF in EPSG:3067 \(it is in EPSG:3035: reproject it"):
+    with pytest.raises(InputError, match=r"a slope raster covering the map's cells \(its pixel centres span x "
+                                         r"24.90625 to 25.03125, y 62.65625 to 62.84375 in EPSG:3035"):
         read_slope(tmp_path / "laea.tif", ds.rsn.isel(time=0), ["y", "x"], crs=crs)
+
+
+def _plane_en(e, n):
+    """A slope plane in percent over TM35FIN easting and northing (m): bilinear interpolation is exact on it."""
+    return 8.0 + 2e-4 * (e - 400_000.0) - 1e-4 * (n - 6_900_000.0)
+
+
+def test_a_slope_in_another_crs_is_reprojected(example_nc, tmp_path):
+    """A TM35FIN (EPSG:3067) slope, as a GeoTIFF and as a CF NetCDF with a grid mapping, under the example's
+    latitude/longitude map: each cell centre is transformed to TM35FIN (pyproj, in this test too) and the raster
+    sampled there, exact on a plane; an NAD83 (EPSG:4269) GeoTIFF is taken through pyproj too; a lat/lon raster on
+    -180-180 under a map on 0-360 longitudes is moved by 360 degrees."""
+    from pyproj import CRS, Transformer
+    like = xr.open_dataset(example_nc).rsn.isel(time=0)
+    crs = (4326, "latitude/longitude (WGS 84 assumed)")
+    lon, lat = np.meshgrid(like.longitude.values, like.latitude.values)
+    e, n = Transformer.from_crs("EPSG:4326", "EPSG:3067", always_xy=True).transform(lon, lat)
+    want = _plane_en(e, n) / 100.0                                     # (latitude, longitude), rise over run
+    step = 1000.0
+    e0, n1 = math.floor(e.min() / step) * step - 3 * step, math.ceil(n.max() / step) * step + 3 * step
+    ny, nx = int((n1 - n.min()) / step) + 6, int((e.max() - e0) / step) + 6
+    ce, cn = e0 + step * (np.arange(nx) + 0.5), n1 - step * (np.arange(ny) + 0.5)
+    plane = _plane_en(*np.meshgrid(ce, cn))
+    write_tiff(tmp_path / "tm.tif", plane, scale=(step, step), tie=(e0, n1), keys=geokeys(model=1, epsg=3067),
+               units="percent")
+    g, how = read_slope(tmp_path / "tm.tif", like, ["latitude", "longitude"], crs=crs)
+    np.testing.assert_allclose(g.transpose("latitude", "longitude").values, want, rtol=0, atol=1e-10)
+    assert how.startswith("slope from tm.tif (percent), reprojected from EPSG:3067 to the map's cells (EPSG:4326; "
+                          "each cell centre transformed by pyproj and the raster sampled there by bilinear")
+    nc = xr.Dataset({"slope": (("y", "x"), plane, {"units": "percent", "grid_mapping": "tm35fin"}),
+                     "tm35fin": ((), np.int32(0), {"crs_wkt": CRS.from_epsg(3067).to_wkt()})},
+                    coords={"y": ("y", cn, {"standard_name": "projection_y_coordinate", "units": "m"}),
+                            "x": ("x", ce, {"standard_name": "projection_x_coordinate", "units": "m"})})
+    nc.to_netcdf(tmp_path / "tm.nc")
+    g2, how2 = read_slope(tmp_path / "tm.nc", like, ["latitude", "longitude"], crs=crs)
+    np.testing.assert_allclose(g2.transpose("latitude", "longitude").values, want, rtol=0, atol=1e-10)
+    assert "reprojected from EPSG:3067" in how2
+    # NAD83 latitude/longitude: a plane in degrees, sampled at the centres pyproj gives in EPSG:4269
+    la = Y0 - STEP * (np.arange(16) + 0.5)
+    lo = X0 + STEP * (np.arange(12) + 0.5)
+    deg = lambda la_, lo_: 3.0 + 2.0 * (la_ - 62.0) + 1.5 * (lo_ - 25.0)   # noqa: E731  (percent)
+    write_tiff(tmp_path / "nad.tif", deg(*np.meshgrid(la, lo, indexing="ij")), keys=geokeys(epsg=4269),
+               units="percent")
+    g3, how3 = read_slope(tmp_path / "nad.tif", like, ["latitude", "longitude"], crs=crs)
+    x83, y83 = Transformer.from_crs("EPSG:4326", "EPSG:4269", always_xy=True).transform(lon, lat)
+    np.testing.assert_allclose(g3.transpose("latitude", "longitude").values, deg(y83, x83) / 100.0, atol=1e-10)
+    assert "reprojected from EPSG:4269" in how3
+    # longitudes: the same WGS 84 raster moved to -180-180 under a map on 0-360
+    west = like.assign_coords(longitude=like.longitude + 330.0)              # 355-355.4 degrees east
+    write_tiff(tmp_path / "west.tif", deg(*np.meshgrid(la, lo, indexing="ij")), tie=(X0 + 330.0 - 360.0, Y0),
+               units="percent")
+    g4, _how4 = read_slope(tmp_path / "west.tif", west, ["latitude", "longitude"], crs=crs)
+    np.testing.assert_allclose(g4.transpose("latitude", "longitude").values, deg(lat, lon) / 100.0, atol=1e-10)
 
 
 def test_cli_geotiff_slope_options(example_nc, tmp_path, capsys):

@@ -170,9 +170,11 @@ def test_a_projected_input_keeps_its_grid_mapping(tmp_path):
     assert json.loads(ds.attrs["input_variables"])["crs"].startswith("none: the input names no grid mapping")
 
 
-def test_a_netcdf_slope_in_another_crs_is_refused(tmp_path):
-    """A slope raster whose grid mapping names EPSG:3035 on a map in EPSG:3067 is refused in one line; one naming
-    3067 (on 500 m cells covering the map's 1 km cells) is regridded: a plane in x and y, exactly."""
+def test_a_netcdf_slope_in_another_crs_is_sampled_through_pyproj(tmp_path):
+    """A slope raster whose grid mapping names EPSG:3035 on a map in EPSG:3067 is taken to the map's cells
+    through pyproj (tests/maps/test_geotiff.py checks the values): these TM35FIN-like coordinates labelled 3035
+    lie far from the map in EPSG:3035, so it is refused in one line naming both extents; one naming 3067 (on
+    500 m cells covering the map's 1 km cells) is regridded: a plane in x and y, exactly."""
     snow = xr.open_dataset(_projected(tmp_path / "tm.nc"))
     x, y = 400000.0 + 500.0 * np.arange(7), 7000000.0 + 500.0 * np.arange(9)
     plane = 1.0 + 0.002 * (x[None, :] - 400000.0) + 0.001 * (y[:, None] - 7000000.0)          # percent
@@ -183,8 +185,8 @@ def test_a_netcdf_slope_in_another_crs_is_refused(tmp_path):
     crs = (3067, "grid mapping 'tm35fin': EPSG:3067")
     with pytest.raises(InputError) as e:
         read_slope(tmp_path / "s3035.nc", snow.rsn.isel(time=0), ["y", "x"], crs=crs)
-    assert str(e.value).endswith("a slope raster in the map's CRS EPSG:3067 (it is in EPSG:3035: reproject it, "
-                                 "e.g. gdalwarp -t_srs EPSG:3067)")
+    assert "a slope raster covering the map's cells (its pixel centres span x 400000 to 403000, y 7000000 to " \
+           "7004000 in EPSG:3035; the map's cell centres there span x 5075441 to 5078155" in str(e.value)
     g, _ = read_slope(tmp_path / "s3067.nc", snow.rsn.isel(time=0), ["y", "x"], crs=crs)
     want = 1.0 + 0.002 * (snow.x.values[None, :] - 400000.0) + 0.001 * (snow.y.values[:, None] - 7000000.0)
     np.testing.assert_allclose(g.values, want / 100.0, rtol=1e-12)

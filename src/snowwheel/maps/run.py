@@ -149,7 +149,12 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
     code = code.ravel()
     klass = np.array([b"", *(b"bad" if t.startswith("bad") else b"no-snow" for t in texts)], dtype=VERDICT_DTYPE)
     why = np.array([b"", *(utf8_cut(t, width) for t in texts)], dtype=f"S{width}")
-    out = {"verdict": klass[code], "reason": why[code]}
+    # empty texts (zero pages, not touched where the emulator or the model fills every valid cell), the bad and
+    # no-snow cells' own
+    out = {"verdict": np.zeros(code.size, dtype=VERDICT_DTYPE), "reason": np.zeros(code.size, dtype=f"S{width}")}
+    bad = np.flatnonzero(code)
+    out["verdict"][bad] = klass[code[bad]]
+    out["reason"][bad] = why[code[bad]]
     # the GIS classes gathered from the codes (classes.class_lookup) where the cell's verdict and reason are one of
     # a few; the cells the full model solves are classed from their texts below
     vclass = verdict_classes(klass)[code]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -488,27 +488,31 @@ def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: s
         g = parse_grade(spec)
         return g, f"constant {100 * g:g} % (rise over run {g:g})"
     if p.suffix.lower() in GEOTIFF_SUFFIXES:
-        da, name = geotiff_slope(p, like, space, crs), "slope"
+        da, name = geotiff_slope(p, like, space, crs, regrid), "slope"
         if not da.attrs.get("units") and not units:
             raise InputError("slope_units", None, f"percent or degrees: the GeoTIFF {p.name} names no units "
                              "(--slope-units)")
     else:
-        da, name = _grid_slope(p, space, crs)
+        da, name = _grid_slope(p, like, space, crs, regrid)
     if sorted(da.dims) != sorted(space):
         raise InputError("slope", str(spec), f"a slope on the map's dimensions {tuple(space)} (variable {name!r} "
                          f"has {tuple(da.dims)})")
     given = str(da.attrs.get("units", "")).strip()
     if given and units and _slope_units(given, name) != _slope_units(units, name):
         raise InputError("slope_units", units, f"the raster's own units {given!r} (variable {name!r}) or none")
+    reprojected = da.attrs.pop(REPROJECTED, None)
     da, how = on_map_grid(da, like, space, regrid, str(spec))
+    how = reprojected or how
     used = given or (units or "").strip()
     fac, angle = _slope_units(used, name)
     grade = np.tan(da * fac) if angle else da * fac
     return grade, f"{name} from {p.name} ({used}{'' if given else ', as given by slope_units'}), {how}, taken uphill"
 
 
-def _grid_slope(p: Path, space, crs):
-    """The slope variable of a NetCDF / Zarr raster (named slope, or its only variable), in the snow grid's CRS."""
+def _grid_slope(p: Path, like, space, crs, regrid: str = "linear"):
+    """The slope variable of a NetCDF / Zarr raster (named slope, or its only variable): on the map's dimensions
+    where it is in the snow grid's CRS, else sampled at the map's cells through pyproj (``reprojected``) where its
+    grid mapping names an EPSG code and its x / y are metres or degrees."""
     from .crs import grid_epsg
     ds = open_grid(p, "slope")
     names = [v for v in ds.data_vars if str(v).lower() in SLOPE_NAMES] or \
@@ -518,19 +522,92 @@ def _grid_slope(p: Path, space, crs):
     if len(names) != 1:
         raise InputError("slope", str(p), f"a grid with one slope variable (named slope; found "
                          f"{', '.join(map(str, ds.data_vars)) or 'none'})")
-    if crs is not None and crs[0] is not None and all(d in ds.coords for d in space):
-        code, _what = grid_epsg(ds, space)
+    da = ds[names[0]].squeeze(drop=True)
+    xy = _raster_axes(da)
+    if crs is not None and crs[0] is not None and xy is not None:
+        code, _what = grid_epsg(ds, list(xy))
         if code is not None and code != crs[0] and not {code, crs[0]} <= set(GEOGRAPHIC_EPSG):
-            raise InputError("slope", str(p), f"a slope raster in the map's CRS EPSG:{crs[0]} (it is in EPSG:{code}: "
-                             f"reproject it, e.g. gdalwarp -t_srs EPSG:{crs[0]})")
-    return ds[names[0]].squeeze(drop=True), names[0]
+            from pyproj import CRS
+            y, x = xy
+            geo = CRS.from_epsg(code).is_geographic
+            r = da.rename({y: "y", x: "x"}).transpose("y", "x")
+            if not geo:
+                r = r.assign_coords(x=r.x / _length_scale(r.x.attrs.get("units", "m"), x),
+                                    y=r.y / _length_scale(r.y.attrs.get("units", "m"), y))
+            return reprojected(r, code, geo, like, space, crs[0], regrid, str(p)), names[0]
+    return da, names[0]
 
 
-def geotiff_slope(p: Path, like, space, crs):
-    """A GeoTIFF slope (``maps.geotiff``, through rasterio) as a DataArray on the map's spatial dimension names: in EPSG:4326 or
-    4258 latitude/longitude on a map on latitude/longitude; in a projected CRS, the map's own EPSG code (its x / y
-    in metres, scaled to the map's km where its coordinates are in km). Another CRS is one line saying to
-    reproject it (snowwheel does not reproject)."""
+def _raster_axes(da):
+    """(y, x) dimension names of a 2-D raster by CF axis kinds (projected x / y or latitude / longitude), or None."""
+    from .crs import axis_kind
+    if da.ndim != 2:
+        return None
+    kinds = {axis_kind(d, da[d].attrs if d in da.coords else {}): d for d in da.dims}
+    for y, x in (("y", "x"), ("lat", "lon")):
+        if y in kinds and x in kinds:
+            return kinds[y], kinds[x]
+    return None
+
+
+REPROJECTED = "_snowwheel_reprojected"
+"""Attribute key of a slope sampled at the map's cells in another CRS: how (read_slope's description)."""
+
+
+def reprojected(r, raster_epsg: int, geographic: bool, like, space, map_epsg: int | None, regrid: str, what: str):
+    """A raster ``r`` (dims y, x: metres, or degrees of latitude / longitude, in EPSG ``raster_epsg``) at the map's
+    cell centres (``like``'s ``space`` coordinates, in EPSG ``map_epsg``; None: WGS 84 latitude / longitude):
+    each centre transformed to the raster's CRS by pyproj (always x, y order) and the raster interpolated there
+    (``regrid``: bilinear, or the nearest raster cell); longitudes taken to the raster's own range (-180-180 or
+    0-360). A map cell outside the raster's pixel centres is one line naming both extents. Returns a DataArray
+    over ``space`` on the map's coordinates, with how in attrs[REPROJECTED]."""
+    import xarray as xr
+    from pyproj import Transformer
+
+    from .crs import axis_kind
+    kinds = {axis_kind(d, like[d].attrs): d for d in space}
+    lonlat = set(kinds) == {"lat", "lon"}
+    ydim, xdim = (kinds["lat"], kinds["lon"]) if lonlat else (kinds["y"], kinds["x"])
+    src = map_epsg if map_epsg is not None else 4326
+    X, Y = np.meshgrid(np.asarray(like[xdim].values, dtype=float), np.asarray(like[ydim].values, dtype=float))
+    if not lonlat:
+        X = X / _length_scale(like[xdim].attrs.get("units", "m"), xdim)
+        Y = Y / _length_scale(like[ydim].attrs.get("units", "m"), ydim)
+    rx, ry = Transformer.from_crs(f"EPSG:{src}", f"EPSG:{raster_epsg}", always_xy=True).transform(X, Y)
+    rx, ry = np.asarray(rx, dtype=float), np.asarray(ry, dtype=float)
+    r = r.sortby("x").sortby("y")
+    xs, ys = np.asarray(r.x.values, dtype=float), np.asarray(r.y.values, dtype=float)
+    if geographic:    # the longitude of each centre in the raster's range
+        mid = 0.5 * (xs.min() + xs.max())
+        rx = rx + 360.0 * np.round((mid - rx) / 360.0)
+    tol = 1e-9 * max(1.0, float(np.abs(xs).max()), float(np.abs(ys).max()))
+    if not (np.isfinite(rx).all() and np.isfinite(ry).all()) or rx.min() < xs.min() - tol or \
+            rx.max() > xs.max() + tol or ry.min() < ys.min() - tol or ry.max() > ys.max() + tol:
+        raise InputError("slope", what, f"a slope raster covering the map's cells (its pixel centres span x "
+                         f"{xs.min():.7g} to {xs.max():.7g}, y {ys.min():.7g} to {ys.max():.7g} in EPSG:"
+                         f"{raster_epsg}; the map's cell centres there span x {np.nanmin(rx):.7g} to "
+                         f"{np.nanmax(rx):.7g}, y {np.nanmin(ry):.7g} to {np.nanmax(ry):.7g})")
+    rx, ry = np.clip(rx, xs.min(), xs.max()), np.clip(ry, ys.min(), ys.max())
+    i0, i1 = max(0, int(np.searchsorted(xs, rx.min(), "right")) - 1), int(np.searchsorted(xs, rx.max(), "left")) + 1
+    j0, j1 = max(0, int(np.searchsorted(ys, ry.min(), "right")) - 1), int(np.searchsorted(ys, ry.max(), "left")) + 1
+    part = r.isel(x=slice(i0, i1), y=slice(j0, j1)).load()     # only the part over the map is read
+    vals = part.interp(x=xr.DataArray(rx, dims=(ydim, xdim)), y=xr.DataArray(ry, dims=(ydim, xdim)), method=regrid,
+                       assume_sorted=True)
+    out = xr.DataArray(np.asarray(vals.values, dtype=float), dims=(ydim, xdim),
+                       coords={ydim: like[ydim].values, xdim: like[xdim].values}, name="slope",
+                       attrs={k: v for k, v in r.attrs.items() if k == "units"})
+    out.attrs[REPROJECTED] = (f"reprojected from EPSG:{raster_epsg} to the map's cells (EPSG:{src}; each cell centre "
+                              f"transformed by pyproj and the raster sampled there by {SLOPE_REGRID[regrid]}, "
+                              f"{part.sizes['y']} x {part.sizes['x']} raster cells read)")
+    return out.transpose(*space)
+
+
+def geotiff_slope(p: Path, like, space, crs, regrid: str = "linear"):
+    """A GeoTIFF slope (``maps.geotiff``, through rasterio) as a DataArray on the map's spatial dimension names: in
+    EPSG:4326 or 4258 latitude/longitude on a map on latitude/longitude (its longitudes moved by 360 degrees where
+    that covers the map's: -180-180 against 0-360); in a projected CRS, the map's own EPSG code (its x / y in
+    metres, scaled to the map's km where its coordinates are in km). In any other CRS with an EPSG code, sampled
+    at the map's cell centres through pyproj (``reprojected``)."""
     import xarray as xr
 
     from .crs import axis_kind
@@ -542,15 +619,30 @@ def geotiff_slope(p: Path, like, space, crs):
     its = f"EPSG:{g.epsg}" if g.epsg else "a user-defined CRS"
 
     def refuse(why):
-        raise InputError("slope", str(p), f"a GeoTIFF in {target} ({why}: reproject it, e.g. gdalwarp -t_srs "
-                         f"{target if epsg else 'EPSG:NNNN'}; snowwheel does not reproject)")
+        raise InputError("slope", str(p), f"a GeoTIFF in {target} or another CRS with an EPSG code ({why}: "
+                         f"reproject it, e.g. gdalwarp -t_srs {target if epsg else 'EPSG:NNNN'})")
     if epsg is None and set(kinds) != {"lat", "lon"}:
         raise InputError("slope", str(p), f"a map grid with a known CRS to match a GeoTIFF to (the snow grid has "
                          f"{what}: convert the slope to NetCDF on the grid's coordinates)")
+    same = (g.geographic and g.epsg in GEOGRAPHIC_EPSG and set(kinds) == {"lat", "lon"}
+            and epsg in (None, *GEOGRAPHIC_EPSG)) or (not g.geographic and g.epsg == epsg and set(kinds) == {"x", "y"})
+    if not same:
+        if g.epsg is None:
+            refuse(f"it is in {its}")
+        if not g.geographic and g.linear_units not in (None, "metre", "meter", "m"):
+            raise InputError("slope", str(p), f"a GeoTIFF with coordinates in metres (its CRS's linear unit is "
+                             f"{g.linear_units})")
+        r = xr.DataArray(g.values, dims=("y", "x"), coords={"y": g.y, "x": g.x},
+                         attrs={"units": g.units} if g.units else {})
+        return reprojected(r, g.epsg, g.geographic, like, space, epsg, regrid, str(p))
     if g.geographic:
-        if g.epsg not in GEOGRAPHIC_EPSG or set(kinds) != {"lat", "lon"} or epsg not in (None, *GEOGRAPHIC_EPSG):
-            refuse(f"it is in {its} latitude/longitude")
         dims, scale = (kinds["lat"], kinds["lon"]), 1.0
+        lon, a = np.asarray(g.x, dtype=float), np.asarray(like[kinds["lon"]].values, dtype=float)
+        for shift in (360.0, -360.0):     # a raster on -180-180 under a map on 0-360, or the other way
+            if not (lon.min() <= a.min() and lon.max() >= a.max()) and \
+                    (lon.min() + shift <= a.min() and lon.max() + shift >= a.max()):
+                g = replace(g, x=g.x + shift)
+                break
     else:
         if g.epsg != epsg or set(kinds) != {"x", "y"}:
             refuse(f"it is in {its}")
