@@ -435,13 +435,15 @@ def cases(tmp: Path) -> list[Case]:
         ("no georeferencing", {"scale": None}),
         ("no GeoKeys", {"drop": (34735,)}),
         ("projected CRS on a lat/lon map", {"keys": [1, 1, 0, 3, 1024, 0, 1, 1, 1025, 0, 1, 1, 3072, 0, 1, 3067]}),
-        ("NAD83 lat/lon", {"keys": [1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 1, 2048, 0, 1, 4269]}),
         ("units metres", {"units": "m"}),
         ("three bands", {"tags": {277: (3, [3])}}),
         ("strip offset past the end", {"tags": {273: (4, [10 ** 9])}}),
         ("does not cover the map", {"tie": (10.0, 10.0)}),
     ]:
         add(Case("GeoTIFF slope", name, gt(name.replace(" ", "_").replace("/", "-"), **kw), names=("slope",)))
+    # another CRS with an EPSG code is sampled at the map's cells through pyproj (docs/maps.md): NAD83 is answered
+    add(Case("GeoTIFF slope", "NAD83 lat/lon", gt("NAD83_lat-lon", keys=[1, 1, 0, 3, 1024, 0, 1, 2, 1025, 0, 1, 1,
+                                                                          2048, 0, 1, 4269]), expect="answer"))
     # GDAL reads a strip only to the raster's declared size, and recounts a bogus StripByteCounts from the image's
     # size (as libtiff does): both are read as the rasters they declare, without a blow-up
     add(Case("GeoTIFF slope", "Deflate bomb (600 MB from 5 x 5)", mp(ok, T / "bomb.zarr", "--slope",
