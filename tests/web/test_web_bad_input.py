@@ -9,8 +9,8 @@ import pytest
 from fastapi.testclient import TestClient
 
 from snowwheel.web.app import create_app
+from web_settings import TEST_SOLVE_TIMEOUT
 
-TEST_SOLVE_TIMEOUT = 600.0   # these tests check answers, not the 30 s solve timeout: a loaded CI machine can pass it
 
 ENDPOINTS = {"/api/passes": {"snow": "M1", "depth_m": 0.15, "passes": 1},
              "/api/drive": {"machine": "forwarder-8w", "snow": "M3", "depth_m": 0.4},

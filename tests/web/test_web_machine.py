@@ -14,8 +14,8 @@ from snowwheel.traction import traction_curve
 from snowwheel.tyre import resolve_tyre
 from snowwheel.web.app import create_app
 from snowwheel.web.schemas import MAX_MACHINE_TOML
+from web_settings import TEST_SOLVE_TIMEOUT
 
-TEST_SOLVE_TIMEOUT = 600.0   # these tests check answers, not the 30 s solve timeout: a loaded CI machine can pass it
 
 CASE = {"machine": "light-4x4", "snow": "M1", "depth_m": 0.05, "slope_pct": 10}
 

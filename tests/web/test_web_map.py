@@ -16,8 +16,7 @@ import xarray as xr
 from fastapi.testclient import TestClient
 
 from snowwheel.web.app import create_app
-
-TEST_SOLVE_TIMEOUT = 600.0   # these tests check answers, not the 30 s solve timeout: a loaded CI machine can pass it
+from web_settings import TEST_SOLVE_TIMEOUT
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,8 @@ from fastapi.testclient import TestClient
 
 import snowwheel as sw
 from snowwheel.web.app import create_app
+from web_settings import TEST_SOLVE_TIMEOUT
 
-TEST_SOLVE_TIMEOUT = 600.0   # these tests check answers, not the 30 s solve timeout: a loaded CI machine can pass it
 
 TWO_LAYERS = """# an estimated snow over a built-in one, as in a snowpack file
 [[layer]]
