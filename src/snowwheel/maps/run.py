@@ -159,17 +159,16 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
     # a few; the cells the full model solves are classed from their texts below
     vclass = verdict_classes(klass)[code]
     rclass = reason_classes(klass, why)[code]
-    ok = np.flatnonzero(code == 0)
-    everything = table_json is not None and 0 < ok.size == code.size and not (hybrid and layers is not None)
-    for k in NUMBERS:     # (not filled where the emulator gives every cell its numbers below)
-        out[k] = None if everything else np.full(code.size, np.nan)
+    for k in NUMBERS:
+        out[k] = np.full(code.size, np.nan)
     out["exact_cell"] = np.zeros(code.size, dtype=bool)
+    ok = np.flatnonzero(code == 0)
     d, r, w, s = (np.asarray(a, dtype=float).ravel()[ok] for a in (depth, density, water, slope))
     lay = None if layers is None else np.asarray(layers, dtype=float).reshape(code.size, -1, 3)[ok]
     if table_json is None:
         solve = np.ones(ok.size, dtype=bool)
     else:
-        out["reason_node"] = None if everything else np.full(code.size, -1, dtype=np.int32)
+        out["reason_node"] = np.full(code.size, -1, dtype=np.int32)
         solve = ~near_bulk(lay, r, w) if hybrid and lay is not None else np.zeros(ok.size, dtype=bool)
         em = np.flatnonzero(~solve)
         if em.size:
