@@ -178,12 +178,8 @@ def compute_block(depth, density, water, slope=None, *, machine, model, table_js
             vc_node, rc_node = table_classes(table, width)
             res = {"verdict": regimes[reg], "reason": reasons[node],
                    "reason_node": node.astype(np.int32), **{k: vals[:, j] for j, k in enumerate(NUMBERS)}}
-            if reasons.size:
-                vclass[ok[em]] = vc_node[reg, node]
-                rclass[ok[em]] = rc_node[reg, node]
-            else:   # a table without nodes: the empty reasons' classes
-                vclass[ok[em]] = verdict_classes(res["verdict"])
-                rclass[ok[em]] = reason_classes(res["verdict"], res["reason"])
+            vclass[ok[em]] = vc_node[reg, node]
+            rclass[ok[em]] = rc_node[reg, node]
             for k, v in res.items():
                 if em.size == code.size:
                     out[k] = v

@@ -500,9 +500,9 @@ def read_slope(spec, like, space: list[str], *, regrid: str = "linear", units: s
     given = str(da.attrs.get("units", "")).strip()
     if given and units and _slope_units(given, name) != _slope_units(units, name):
         raise InputError("slope_units", units, f"the raster's own units {given!r} (variable {name!r}) or none")
-    reprojected = da.attrs.pop(REPROJECTED, None)
+    how_reprojected = da.attrs.pop(REPROJECTED, None)
     da, how = on_map_grid(da, like, space, regrid, str(spec))
-    how = reprojected or how
+    how = how_reprojected or how
     used = given or (units or "").strip()
     fac, angle = _slope_units(used, name)
     grade = np.tan(da * fac) if angle else da * fac
