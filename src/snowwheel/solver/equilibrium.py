@@ -269,6 +269,14 @@ def torque_balance(theta_e, slip_guess, prm, table, gx, gw, gq, out, counter, rt
 
 
 @kernel
+def blend(a, b, w, out):
+    """out = (1 - w) a + w b, element by element (``out`` may be ``a`` or ``b``): the mixture of a jump's two sides
+    (M6, M7)."""
+    for k in range(out.shape[0]):
+        out[k] = (1.0 - w) * a[k] + w * b[k]
+
+
+@kernel
 def mix_jump_sides(theta_e, lo, hi, t_lo, t_hi, prm, table, gx, gw, gq, out, counter):
     """A natural snow's wheel at a jump of T(i) across 0 (docs/model.md E3, M6): neither side is an equilibrium,
     so the wheel rolls in the two states in turn, in the shares whose torques cancel on average: ``out`` becomes
@@ -280,8 +288,7 @@ def mix_jump_sides(theta_e, lo, hi, t_lo, t_hi, prm, table, gx, gw, gq, out, cou
     counter[0] += 2
     evaluate(theta_e, hi, prm, table, gx, gw, gq, side)
     evaluate(theta_e, lo, prm, table, gx, gw, gq, out)
-    for k in range(out.shape[0]):
-        out[k] = (1.0 - w) * out[k] + w * side[k]
+    blend(out, side, w, out)
 
 
 @kernel
@@ -855,8 +862,7 @@ def mix_load_jump(ctx, z_lo, slip_lo, z_hi, slip_hi):
     if not (balanced(int(st_lo)) and balanced(int(st)) and f_lo < 0.0 <= f_hi):
         return z_hi, i_hi, f_hi, st
     w = -f_lo / (f_hi - f_lo)
-    for k in range(out.shape[0]):
-        out[k] = (1.0 - w) * side[k] + w * out[k]
+    blend(side, out, w, out)
     if st_lo == SLIP_JUMP:
         st = SLIP_JUMP
     return (1.0 - w) * z_lo + w * z_hi, (1.0 - w) * i_lo + w * i_hi, out[O_FZ] - prm[P_LOAD], st

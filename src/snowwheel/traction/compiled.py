@@ -218,8 +218,7 @@ def mix_load_jump(z_lo, z_hi, slip, prm, table, gx, gw, gq, out, info):
     if not (f_lo < 0.0 <= f_hi):
         return False
     w = -f_lo / (f_hi - f_lo)
-    for k in range(out.shape[0]):
-        out[k] = (1.0 - w) * side[k] + w * out[k]
+    Eq.blend(side, out, w, out)
     info[0] = (1.0 - w) * z_lo + w * z_hi
     return True
 
