@@ -59,11 +59,12 @@
     return e;
   }
 
+  const lonlatMap = () => /degree/.test(layer.x.units) && /degree/.test(layer.y.units);
+
   function geometry() {
     const xe = edges(layer.x.values), ye = edges(layer.y.values);
     const x0 = Math.min(...xe), x1 = Math.max(...xe), y0 = Math.min(...ye), y1 = Math.max(...ye);
-    const lonlat = /degree/.test(layer.x.units) && /degree/.test(layer.y.units);
-    const squash = lonlat ? Math.cos((y0 + y1) / 2 * Math.PI / 180) : 1;   // a degree of longitude is shorter
+    const squash = lonlatMap() ? Math.cos((y0 + y1) / 2 * Math.PI / 180) : 1;   // a degree of longitude is shorter
     const aspect = (y1 - y0) / ((x1 - x0) * squash);               // height over width, true to the ground
     const maxH = Math.max(160, Math.round(window.innerHeight * 0.75));   // the whole map in the window
     let W = Math.max(160, Math.floor($("map_frame").clientWidth)), H = Math.round(W * aspect);
@@ -72,7 +73,6 @@
              X: (v) => (v - x0) / (x1 - x0) * W, Y: (v) => (y1 - v) / (y1 - y0) * H };
   }
 
-  const lonlatMap = () => /degree/.test(layer.x.units) && /degree/.test(layer.y.units);
   const mercY = (lat, n) => {   // Web Mercator tile row (fractional) of a latitude at 2^z = n tiles
     const r = Math.max(-85.05112878, Math.min(85.05112878, lat)) * Math.PI / 180;
     return (1 - Math.log(Math.tan(r) + 1 / Math.cos(r)) / Math.PI) / 2 * n;
@@ -119,8 +119,9 @@
         if (!e) {
           e = { img: new Image(), state: "loading" };
           tiles.set(src, e);
-          e.img.onload = () => { e.state = "ok"; if (layer) draw(); };
-          e.img.onerror = () => { e.state = "failed"; if (layer) draw(); };
+          // a tile that loads changes the base canvas only; the cells are redrawn (opaque) once none can load
+          e.img.onload = () => { e.state = "ok"; if (layer) drawBase(geometry()); };
+          e.img.onerror = () => { e.state = "failed"; if (layer && !drawBase(geometry())) draw(); };
           e.img.src = src;   // no crossOrigin: the base canvas is never read back
         }
         if (e.state === "ok") { drawTile(ctx, g, t, col, row, e.img); ok++; }
